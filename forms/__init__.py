@@ -1,0 +1,1 @@
+"""Pure-UFL weak forms: kinematics, ALE fluid, hyperelastic solids, loads, mesh motion."""

@@ -1,0 +1,49 @@
+"""Steady incompressible Navier-Stokes in ALE form on the reference (mesh) configuration.
+
+Unknowns: velocity v, pressure p; test functions psi (momentum) and q (continuity); u is the
+mesh displacement. With F = I + Grad u and J = det F the spatial integrals are pulled back,
+dx_spatial = J dX, grad_x = Grad F^-1. Sign convention: residual forms, R(v, p) = 0.
+"""
+
+from __future__ import annotations
+
+import ufl
+
+from forms.kinematics import deformation_gradient, spatial_grad
+
+
+def cauchy_stress(v, p, u, eta):
+    """sigma = -p I + eta (grad_x v + grad_x v^T)."""
+    L = spatial_grad(v, u)
+    return -p * ufl.Identity(len(v)) + eta * (L + L.T)
+
+
+def viscous_momentum(v, p, psi, u, eta, dx):
+    """int J sigma F^-T : Grad psi dX  (the weak divergence of sigma, integrated by parts)."""
+    F = deformation_gradient(u)
+    J = ufl.det(F)
+    return ufl.inner(J * cauchy_stress(v, p, u, eta) * ufl.inv(F).T, ufl.grad(psi)) * dx
+
+
+def convection(v, psi, u, rho, dx):
+    """int rho J (grad_x v) v . psi dX  (steady, mesh at rest: no mesh-velocity term)."""
+    J = ufl.det(deformation_gradient(u))
+    return rho * J * ufl.dot(spatial_grad(v, u) * v, psi) * dx
+
+
+def continuity(v, q, u, dx):
+    """int q J div_x v dX."""
+    J = ufl.det(deformation_gradient(u))
+    return q * J * ufl.tr(spatial_grad(v, u)) * dx
+
+
+def outflow(v, psi, eta, p_out, n, ds):
+    """Fully developed outflow, n.grad v - p n = -p_out n, on an undeformed boundary.
+
+    The natural condition of the symmetric stress form is sigma n = t; a fully developed profile
+    has sigma n = eta (grad v)^T n - p n, so the shear part is added back here. p_out is the
+    pressure the outlet must hold (0 at the real outlet, the Poiseuille drop of the part of the
+    channel not meshed when it is truncated).
+    """
+    traction = eta * ufl.grad(v).T * n - p_out * n
+    return -ufl.inner(traction, psi) * ds

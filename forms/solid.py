@@ -1,0 +1,56 @@
+"""Hyperelastic solids in the reference configuration, Lagrangian (Grad = d/dX).
+
+Stresses come from strain energies by differentiation. The incompressible neo-Hookean law is
+written as sigma = -pi I + G (B - I), i.e. P = G (F - F^-T) - pi J F^-T, so that pi = 0 at rest
+(the paper's pi* = pi + G).
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+
+import ufl
+
+from forms.kinematics import deformation_gradient
+
+
+class Pairing(Enum):
+    """How the first Piola-Kirchhoff stress meets the test-function gradient.
+
+    NOMINAL (paper's FEM-N, Eq. A3): int P : Grad psi, P_iJ dpsi_i/dX_J - the correct one.
+    CARVALHO (FEM-C): int P^T : Grad psi, the transposed pairing of Carvalho & Scriven (1997);
+    it is wrong for large rotations and exists for the comparison of the paper's Appendix A.
+    """
+
+    NOMINAL = "FEM-N"
+    CARVALHO = "FEM-C"
+
+
+def neo_hookean_deviatoric_energy(F, G):
+    """W = G/2 (tr F^T F - d) - G ln J: stress-free at F = I; the J = 1 part is G/2 (I1 - d)."""
+    d = F.ufl_shape[0]
+    return G / 2 * (ufl.tr(F.T * F) - d) - G * ufl.ln(ufl.det(F))
+
+
+def incompressible_neo_hookean_piola(u, pi, G):
+    """P = dW/dF - pi J F^-T with W the deviatoric neo-Hookean energy."""
+    F = ufl.variable(deformation_gradient(u))
+    P_elastic = ufl.diff(neo_hookean_deviatoric_energy(F, G), F)
+    return P_elastic - pi * ufl.det(F) * ufl.inv(F).T
+
+
+def equilibrium(P, psi, dx, pairing: Pairing = Pairing.NOMINAL):
+    """Weak static equilibrium Div P = 0: int P : Grad psi (or its transposed pairing)."""
+    if pairing is Pairing.CARVALHO:
+        return ufl.inner(P.T, ufl.grad(psi)) * dx
+    return ufl.inner(P, ufl.grad(psi)) * dx
+
+
+def incompressibility(u, r, dx):
+    """int (J - 1) r dX."""
+    return (ufl.det(deformation_gradient(u)) - 1) * r * dx
+
+
+def steady_kinematics(v, phi, dx):
+    """int v . phi dX: the solid is at rest in a steady state, v = 0."""
+    return ufl.inner(v, phi) * dx

@@ -1,0 +1,19 @@
+"""gmsh builders of the devices: parameters in, a distributed dolfinx mesh with named tags out."""
+
+from geometry.channel2d import (
+    ChannelDims,
+    ChannelSizing,
+    Marker,
+    build_channel_2d,
+    build_straight_channel_2d,
+)
+from geometry.meshing import MeshResult
+
+__all__ = [
+    "ChannelDims",
+    "ChannelSizing",
+    "Marker",
+    "MeshResult",
+    "build_channel_2d",
+    "build_straight_channel_2d",
+]

@@ -1,0 +1,179 @@
+"""2D deformable microchannel: a rigid channel with a clamped membrane in its top wall.
+
+The layout is the paper's Fig. 2(a): channel [-(Lu + L/2), L/2 + Ld] x [0, H]; membrane
+[-L/2, L/2] x [H, H + t]; origin on the channel floor below the membrane centre. Lengths are in
+whatever unit the caller uses (the solver passes lengths scaled by H).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import gmsh
+from mpi4py import MPI
+
+from geometry.meshing import MeshResult, gmsh_session, to_dolfinx
+
+
+class Marker(IntEnum):
+    """Physical group tags of the channel model."""
+
+    FLUID = 1
+    SOLID = 2
+    INLET = 11
+    OUTLET = 12
+    WALL = 13  # rigid walls: channel floor and the top wall up- and downstream of the membrane
+    INTERFACE = 14  # membrane underside, wetted by the fluid
+    CLAMP = 15  # membrane ends x = -L/2, x = L/2
+    TOP = 16  # membrane top, loaded by the external pressure
+
+
+@dataclass(frozen=True)
+class ChannelDims:
+    H: float  # channel height
+    L: float  # membrane length
+    t: float  # membrane thickness
+    Lu: float  # rigid channel length upstream of the membrane (meshed part)
+    Ld: float  # rigid channel length downstream of the membrane (meshed part)
+
+
+@dataclass(frozen=True)
+class ChannelSizing:
+    h_solid: float  # cell size in the membrane
+    h_corner: float  # cell size at the four membrane corners (stress singularities at the clamps)
+    h_fluid: float  # cell size in the fluid far from the membrane
+    corner_radius: float  # distance over which the corner refinement grades to h_solid
+    fluid_grading: float  # distance over which the fluid grades from h_solid to h_fluid
+
+
+def build_channel_2d(
+    dims: ChannelDims,
+    sizing: ChannelSizing,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+    order: int = 1,
+) -> MeshResult:
+    """Mesh fluid and membrane (conforming on the interface) with graded triangles."""
+    H, L, t, Lu, Ld = dims.H, dims.L, dims.t, dims.Lu, dims.Ld
+    x0, x1 = -(Lu + L / 2), L / 2 + Ld
+    eps = 1e-9 * max(H, L)
+    with gmsh_session(comm) as model:
+        if comm.rank == 0:
+            occ = model.occ
+            fluid = occ.addRectangle(x0, 0.0, 0.0, x1 - x0, H)
+            solid = occ.addRectangle(-L / 2, H, 0.0, L, t)
+            occ.fragment([(2, fluid)], [(2, solid)])
+            occ.synchronize()
+
+            def curves_in(xa, ya, xb, yb):
+                return [
+                    c[1]
+                    for c in model.getEntitiesInBoundingBox(
+                        xa - eps, ya - eps, -eps, xb + eps, yb + eps, eps, dim=1
+                    )
+                ]
+
+            def surface_in(xa, ya, xb, yb):
+                found = model.getEntitiesInBoundingBox(
+                    xa - eps, ya - eps, -eps, xb + eps, yb + eps, eps, dim=2
+                )
+                return [s[1] for s in found]
+
+            fluid_s = surface_in(x0, 0.0, x1, H)
+            solid_s = surface_in(-L / 2, H, L / 2, H + t)
+            inlet = curves_in(x0, 0.0, x0, H)
+            outlet = curves_in(x1, 0.0, x1, H)
+            interface = curves_in(-L / 2, H, L / 2, H)
+            top = curves_in(-L / 2, H + t, L / 2, H + t)
+            clamp = curves_in(-L / 2, H, -L / 2, H + t) + curves_in(L / 2, H, L / 2, H + t)
+            top_wall = [c for c in curves_in(x0, H, x1, H) if c not in interface]
+            wall = curves_in(x0, 0.0, x1, 0.0) + top_wall
+
+            model.addPhysicalGroup(2, fluid_s, Marker.FLUID, "fluid")
+            model.addPhysicalGroup(2, solid_s, Marker.SOLID, "solid")
+            for tag, curves, name in [
+                (Marker.INLET, inlet, "inlet"),
+                (Marker.OUTLET, outlet, "outlet"),
+                (Marker.WALL, wall, "wall"),
+                (Marker.INTERFACE, interface, "interface"),
+                (Marker.CLAMP, clamp, "clamp"),
+                (Marker.TOP, top, "top"),
+            ]:
+                model.addPhysicalGroup(1, curves, tag, name)
+
+            _size_fields(model, dims, sizing, interface, top)
+            model.mesh.generate(2)
+            if order > 1:
+                model.mesh.setOrder(order)
+        return to_dolfinx(model, comm, gdim=2)
+
+
+def _size_fields(model, dims: ChannelDims, sizing: ChannelSizing, interface, top) -> None:
+    """Fine in the membrane, finer at its corners, graded out into the fluid."""
+    H, L, t = dims.H, dims.L, dims.t
+    f = model.mesh.field
+    corners = [
+        p[1]
+        for x, y in [(-L / 2, H), (L / 2, H), (-L / 2, H + t), (L / 2, H + t)]
+        for p in model.getEntitiesInBoundingBox(
+            x - 1e-9, y - 1e-9, -1e-9, x + 1e-9, y + 1e-9, 1e-9, dim=0
+        )
+    ]
+    d_corner = f.add("Distance")
+    f.setNumbers(d_corner, "PointsList", corners)
+    t_corner = f.add("Threshold")
+    f.setNumber(t_corner, "InField", d_corner)
+    f.setNumber(t_corner, "SizeMin", sizing.h_corner)
+    f.setNumber(t_corner, "SizeMax", sizing.h_solid)
+    f.setNumber(t_corner, "DistMin", 0.0)
+    f.setNumber(t_corner, "DistMax", sizing.corner_radius)
+
+    d_membrane = f.add("Distance")
+    f.setNumbers(d_membrane, "CurvesList", list(interface) + list(top))
+    f.setNumber(d_membrane, "Sampling", 400)
+    t_membrane = f.add("Threshold")
+    f.setNumber(t_membrane, "InField", d_membrane)
+    f.setNumber(t_membrane, "SizeMin", sizing.h_solid)
+    f.setNumber(t_membrane, "SizeMax", sizing.h_fluid)
+    f.setNumber(t_membrane, "DistMin", 0.0)
+    f.setNumber(t_membrane, "DistMax", sizing.fluid_grading)
+
+    both = f.add("Min")
+    f.setNumbers(both, "FieldsList", [t_corner, t_membrane])
+    f.setAsBackgroundMesh(both)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+
+
+def build_straight_channel_2d(
+    length: float, H: float, h: float, comm: MPI.Comm = MPI.COMM_WORLD
+) -> MeshResult:
+    """A rigid straight channel [0, length] x [0, H] with uniform cell size h.
+
+    Tags: FLUID; INLET (x = 0), OUTLET (x = length), WALL (y = 0 and y = H).
+    """
+    eps = 1e-9 * max(length, H)
+    with gmsh_session(comm) as model:
+        if comm.rank == 0:
+            model.occ.addRectangle(0.0, 0.0, 0.0, length, H)
+            model.occ.synchronize()
+
+            def at(xa, ya, xb, yb):
+                return [
+                    c[1]
+                    for c in model.getEntitiesInBoundingBox(
+                        xa - eps, ya - eps, -eps, xb + eps, yb + eps, eps, dim=1
+                    )
+                ]
+
+            model.addPhysicalGroup(2, [1], Marker.FLUID, "fluid")
+            model.addPhysicalGroup(1, at(0, 0, 0, H), Marker.INLET, "inlet")
+            model.addPhysicalGroup(1, at(length, 0, length, H), Marker.OUTLET, "outlet")
+            model.addPhysicalGroup(
+                1, at(0, 0, length, 0) + at(0, H, length, H), Marker.WALL, "wall"
+            )
+            gmsh.option.setNumber("Mesh.MeshSizeMin", h)
+            gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+            model.mesh.generate(2)
+        return to_dolfinx(model, comm, gdim=2)

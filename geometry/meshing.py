@@ -1,0 +1,47 @@
+"""gmsh session handling and the hand-over of a gmsh model to dolfinx (built on rank 0)."""
+
+from __future__ import annotations
+
+import contextlib
+from dataclasses import dataclass
+from typing import Iterator
+
+import gmsh
+from dolfinx import mesh as dmesh
+from dolfinx.io import gmshio
+from mpi4py import MPI
+
+
+@dataclass(frozen=True)
+class MeshResult:
+    """A distributed dolfinx mesh with its gmsh physical groups as cell and facet tags."""
+
+    mesh: dmesh.Mesh
+    cell_tags: dmesh.MeshTags
+    facet_tags: dmesh.MeshTags
+
+
+@contextlib.contextmanager
+def gmsh_session(comm: MPI.Comm) -> Iterator[gmsh.model]:
+    """Initialise gmsh quietly (unless already running) and clear the model afterwards."""
+    owns = not gmsh.isInitialized()
+    if owns:
+        gmsh.initialize(interruptible=False)
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.option.setNumber("General.NumThreads", 1)
+    gmsh.model.add("fsi")
+    try:
+        yield gmsh.model
+    finally:
+        gmsh.model.remove()
+        if owns:
+            gmsh.finalize()
+
+
+def to_dolfinx(model: gmsh.model, comm: MPI.Comm, gdim: int) -> MeshResult:
+    """Distribute the rank-0 gmsh mesh; cells are partitioned with a shared ghost layer."""
+    partitioner = dmesh.create_cell_partitioner(dmesh.GhostMode.shared_facet)
+    msh, cell_tags, facet_tags = gmshio.model_to_mesh(
+        model, comm, 0, gdim=gdim, partitioner=partitioner
+    )
+    return MeshResult(msh, cell_tags, facet_tags)
