@@ -56,7 +56,7 @@ def build_channel_2d(
     """Mesh fluid and membrane (conforming on the interface) with graded triangles."""
     H, L, t, Lu, Ld = dims.H, dims.L, dims.t, dims.Lu, dims.Ld
     x0, x1 = -(Lu + L / 2), L / 2 + Ld
-    eps = 1e-9 * max(H, L)
+    eps = 1e-3 * min(H, L, t)  # OCC bounding boxes carry a tolerance margin
     with gmsh_session(comm) as model:
         if comm.rank == 0:
             occ = model.occ
@@ -112,11 +112,12 @@ def _size_fields(model, dims: ChannelDims, sizing: ChannelSizing, interface, top
     """Fine in the membrane, finer at its corners, graded out into the fluid."""
     H, L, t = dims.H, dims.L, dims.t
     f = model.mesh.field
+    e = 1e-3 * min(H, L, t)
     corners = [
         p[1]
         for x, y in [(-L / 2, H), (L / 2, H), (-L / 2, H + t), (L / 2, H + t)]
         for p in model.getEntitiesInBoundingBox(
-            x - 1e-9, y - 1e-9, -1e-9, x + 1e-9, y + 1e-9, 1e-9, dim=0
+            x - e, y - e, -e, x + e, y + e, e, dim=0
         )
     ]
     d_corner = f.add("Distance")
@@ -153,7 +154,7 @@ def build_straight_channel_2d(
 
     Tags: FLUID; INLET (x = 0), OUTLET (x = length), WALL (y = 0 and y = H).
     """
-    eps = 1e-9 * max(length, H)
+    eps = 1e-3 * min(length, H)
     with gmsh_session(comm) as model:
         if comm.rank == 0:
             model.occ.addRectangle(0.0, 0.0, 0.0, length, H)

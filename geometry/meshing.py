@@ -44,4 +44,7 @@ def to_dolfinx(model: gmsh.model, comm: MPI.Comm, gdim: int) -> MeshResult:
     msh, cell_tags, facet_tags = gmshio.model_to_mesh(
         model, comm, 0, gdim=gdim, partitioner=partitioner
     )
+    tdim = msh.topology.dim
+    msh.topology.create_connectivity(tdim, tdim)
+    msh.topology.create_connectivity(tdim - 1, tdim)
     return MeshResult(msh, cell_tags, facet_tags)

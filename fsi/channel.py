@@ -1,0 +1,89 @@
+"""The meshed domain of a channel scene: scaled dimensions, truncation and graded sizing."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from dolfinx import mesh as dmesh
+from mpi4py import MPI
+
+from geometry import ChannelDims, ChannelSizing, Marker, MeshResult, build_channel_2d
+from fsi.physics import Scales
+from fsi.scene import Scene
+
+
+@dataclass(frozen=True)
+class ChannelDomain:
+    dims: ChannelDims  # meshed dimensions, scaled by the length scale
+    removed_upstream: float  # scaled length of rigid channel replaced by Poiseuille flow
+    removed_downstream: float
+    mesh: MeshResult
+
+
+def channel_dims(scene: Scene, scales: Scales) -> tuple[ChannelDims, float, float]:
+    g, m = scene.geometry, scene.mesh
+    s = scales.length
+    Lu, Ld = g.Lu / s, g.Ld / s
+    keep = m.rigid_length * g.H / s
+    Lu_m, Ld_m = (min(Lu, keep), min(Ld, keep)) if m.truncate else (Lu, Ld)
+    dims = ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=Lu_m, Ld=Ld_m)
+    return dims, Lu - Lu_m, Ld - Ld_m
+
+
+def channel_sizing(scene: Scene, scales: Scales) -> ChannelSizing:
+    g, m = scene.geometry, scene.mesh
+    f = 0.5**m.refinement
+    h_solid = g.t / m.membrane_cells / scales.length * f
+    return ChannelSizing(
+        h_solid=h_solid,
+        h_corner=h_solid / m.corner_factor,
+        h_fluid=g.H / m.fluid_cells / scales.length * f,
+        corner_radius=g.t / scales.length,
+        fluid_grading=g.H / scales.length,
+    )
+
+
+def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
+    dims, up, down = channel_dims(scene, scales)
+    result = build_channel_2d(dims, channel_sizing(scene, scales), comm)
+    return ChannelDomain(dims, up, down, result)
+
+
+def restrict(result: MeshResult, cell_marker: Marker) -> MeshResult:
+    """The submesh of the cells tagged cell_marker, with cell and facet tags carried over."""
+    msh = result.mesh
+    tdim = msh.topology.dim
+    cells = result.cell_tags.find(cell_marker)
+    sub, cell_map, vertex_map, _ = dmesh.create_submesh(msh, tdim, cells)
+
+    sub_cells = np.arange(len(cell_map), dtype=np.int32)
+    cell_tags = dmesh.meshtags(sub, tdim, sub_cells, np.full(len(cell_map), int(cell_marker),
+                                                                dtype=np.int32))
+
+    # Match facets by their (parent) vertices.
+    msh.topology.create_connectivity(tdim - 1, 0)
+    sub.topology.create_connectivity(tdim - 1, 0)
+    sub.topology.create_connectivity(tdim - 1, tdim)
+    sub.topology.create_connectivity(tdim, tdim)
+    parent_f2v = msh.topology.connectivity(tdim - 1, 0)
+    tagged = {
+        tuple(sorted(parent_f2v.links(f))): v
+        for f, v in zip(result.facet_tags.indices, result.facet_tags.values)
+    }
+    sub_f2v = sub.topology.connectivity(tdim - 1, 0)
+    n_sub_facets = sub.topology.index_map(tdim - 1).size_local + sub.topology.index_map(
+        tdim - 1
+    ).num_ghosts
+    idx, vals = [], []
+    for f in range(n_sub_facets):
+        key = tuple(sorted(vertex_map[sub_f2v.links(f)]))
+        if key in tagged:
+            idx.append(f)
+            vals.append(tagged[key])
+    order = np.argsort(idx)
+    facet_tags = dmesh.meshtags(
+        sub, tdim - 1, np.asarray(idx, dtype=np.int32)[order],
+        np.asarray(vals, dtype=np.int32)[order],
+    )
+    return MeshResult(sub, cell_tags, facet_tags)

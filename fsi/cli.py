@@ -1,0 +1,76 @@
+"""The `fsi` command line: `fsi run SCENE.toml [--set key=value ...] [--out DIR]`,
+`fsi scene-keys`. Bad input ends with one line naming the key and value, exit code 2; a solve
+that fails says why, keeps what it computed, and exits with 1."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from mpi4py import MPI
+
+from fsi import scene as scenes
+
+
+def _logging(quiet: bool) -> None:
+    root = logging.getLogger()
+    root.handlers.clear()
+    if MPI.COMM_WORLD.rank == 0:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("fsi: %(message)s"))
+        root.addHandler(handler)
+    else:
+        root.addHandler(logging.NullHandler())
+    root.setLevel(logging.WARNING if quiet else logging.INFO)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="fsi", description=__doc__.split("\n")[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="solve a scene and write its results")
+    r.add_argument("scene", type=Path, help="scene file (TOML)")
+    r.add_argument("--set", dest="overrides", action="append", default=[],
+                   metavar="KEY=VALUE", help="override a scene key (repeatable)")
+    r.add_argument("--out", type=Path, default=None,
+                   help="output folder (default: results/<scene name>)")
+    r.add_argument("--no-fields", action="store_true", help="do not write VTX field files")
+    r.add_argument("--quiet", action="store_true", help="only warnings and errors")
+    sub.add_parser("scene-keys", help="list every scene key with unit, default and meaning")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    if args.command == "scene-keys":
+        for key, unit, default, doc in scenes.describe_keys():
+            print(f"{key:28s} [{unit}] default {default!r}: {doc}")
+        return 0
+    _logging(args.quiet)
+    log = logging.getLogger("fsi")
+    try:
+        scene = scenes.load(args.scene, args.overrides)
+    except scenes.SceneError as err:
+        if MPI.COMM_WORLD.rank == 0:
+            print(f"fsi: error: {err}", file=sys.stderr)
+        return 2
+    from fsi.run import RunFailed, run  # dolfinx imports are slow: only when solving
+
+    out = args.out or Path("results") / args.scene.stem
+    try:
+        summary = run(scene, out, write_fields=not args.no_fields)
+    except RunFailed as err:
+        if MPI.COMM_WORLD.rank == 0:
+            print(f"fsi: error: {err} (results so far in {out})", file=sys.stderr)
+        return 1
+    log.info("max deflection %.6g m, min gap %.6g m, pressure drop %.6g Pa, flow rate %.6g "
+             "m^2/s; %d dofs, %d Newton iterations, %.2f s. Results in %s",
+             summary["max_deflection"], summary["min_gap"], summary["pressure_drop"],
+             summary["flow_rate"], summary["dofs"], summary["newton_iterations"],
+             summary["wall_time_s"], out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

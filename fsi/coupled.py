@@ -1,0 +1,96 @@
+"""The monolithic ALE fluid-structure discretisation on the whole channel mesh.
+
+Unknowns on every cell: velocity v (P2), fluid pressure p (P1), displacement u (P2: material in
+the solid, mesh in the fluid), solid pressure pi (P1). Rows:
+  psi (tests v): fluid momentum in the fluid + solid equilibrium in the solid. Sharing psi across
+      the interface makes the traction balance exact without an interface integral.
+  q   (tests p): continuity in the fluid.
+  phi (tests u): mesh motion in the fluid + steady kinematics (v = 0) in the solid.
+  r   (tests pi): incompressibility J = 1 in the solid.
+p on solid-only dofs and pi on fluid-only dofs are fixed to 0. Where the membrane is clamped,
+u = 0 and v = 0 (otherwise those psi-rows would have no unknown of their own).
+"""
+
+from __future__ import annotations
+
+import ufl
+from dolfinx import fem
+
+from forms import fluid, loads, mesh_motion, solid
+from fsi.discretisation import Discretisation
+from fsi.spaces import (
+    boundary_condition,
+    inlet_profile,
+    measures,
+    mixed_space,
+    p1,
+    p2_vector,
+    pin_dofs_outside,
+)
+from geometry import Marker
+
+# The mesh-motion rows share the interface dofs' phi-rows with the solid's kinematics v = 0.
+# Being homogeneous in u, the extension is unchanged by a constant factor, so it is weighted
+# down until the kinematics dominate: the interface velocity it leaves is ~1e-9 (scaled).
+MESH_MOTION_WEIGHT = 1e-9
+
+
+def build(domain, coefficients, physics, scales, scene) -> Discretisation:
+    result = domain.mesh
+    msh = result.mesh
+    c = coefficients
+    W = mixed_space(msh, [p2_vector(msh), p1(msh), p2_vector(msh), p1(msh)])
+    w = ufl.TestFunction(W)
+    state = fem.Function(W)
+    v, p, u, pi = ufl.split(state)
+    psi, q, phi, r = ufl.split(w)
+    dx, ds = measures(result, scene.solver.quadrature_degree)
+    dxF, dxS = dx(Marker.FLUID), dx(Marker.SOLID)
+
+    # Fluid.
+    R = fluid.viscous_momentum(v, p, psi, u, c.eta, dxF)
+    if physics.convection:
+        R += fluid.convection(v, psi, u, c.rho, dxF)
+    R += fluid.continuity(v, q, u, dxF)
+    n = ufl.FacetNormal(msh)
+    p_out = 12.0 * c.eta * c.inflow * domain.removed_downstream  # Poiseuille, H = 1
+    R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
+
+    # Mesh motion in the fluid.
+    area = reference_cell_area(scene, scales)
+    k = MESH_MOTION_WEIGHT * area * mesh_motion.jacobian_stiffening(
+        msh, area, scene.solver.stiffening
+    )
+    if scene.solver.mesh_motion == "elastic":
+        R += mesh_motion.linear_elastic(u, phi, k, 0.3, dxF)
+    else:
+        R += mesh_motion.laplace(u, phi, k, dxF)
+
+    # Solid.
+    pairing = solid.Pairing(scene.wall.formulation)
+    P = solid.incompressible_neo_hookean_piola(u, pi, c.G)
+    R += solid.equilibrium(P, psi, dxS, pairing)
+    R += solid.incompressibility(u, r, dxS)
+    R += solid.steady_kinematics(v, phi, dxS)
+    R += loads.follower_pressure(u, psi, c.pe_load, n, ds(Marker.TOP))
+
+    Wv, Wp, Wu, Wpi = (W.sub(i) for i in range(4))
+    bcs = [
+        boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c)),
+        boundary_condition(Wv, result, [Marker.WALL, Marker.CLAMP]),
+        boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET, Marker.WALL, Marker.CLAMP]),
+        pin_dofs_outside(Wp, result, inside=Marker.FLUID, outside=Marker.SOLID),
+        pin_dofs_outside(Wpi, result, inside=Marker.SOLID, outside=Marker.FLUID),
+    ]
+    return Discretisation(
+        physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
+        bcs=bcs, coefficients=c,
+        parts={"velocity": 0, "pressure": 1, "displacement": 2, "solid_pressure": 3},
+        displacement=u,
+    )
+
+
+def reference_cell_area(scene, scales) -> float:
+    """The area scale of the membrane cells (scaled units)."""
+    h = scene.geometry.t / scene.mesh.membrane_cells / scales.length * 0.5**scene.mesh.refinement
+    return h * h

@@ -1,0 +1,70 @@
+"""What a solve needs from a discretisation, whichever physics the scene asked for."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import numpy as np
+import ufl
+from dolfinx import fem
+
+from fsi.channel import ChannelDomain
+from fsi.parameters import Coefficients
+from fsi.physics import Physics, Scales
+from geometry import Marker, MeshResult
+
+
+@dataclass
+class Discretisation:
+    physics: Physics
+    scales: Scales
+    domain: ChannelDomain
+    mesh: MeshResult  # the mesh the unknowns live on (the whole channel, or a part of it)
+    state: fem.Function  # all unknowns, scaled
+    residual: ufl.Form
+    bcs: list
+    coefficients: Coefficients
+    # Named parts of `state` (index into the mixed space), absent ones are None.
+    parts: dict[str, Optional[int]] = field(default_factory=dict)
+    displacement: Optional[ufl.core.expr.Expr] = None  # u as a UFL expression (or None)
+
+    def part(self, name: str) -> Optional[fem.Function]:
+        i = self.parts.get(name)
+        return None if i is None else self.state.sub(i).collapse()
+
+    def min_jacobian_fn(self) -> Optional[Callable[[], float]]:
+        """min det F over all cells (vertices and centroid), or None for a rigid mesh."""
+        if self.displacement is None:
+            return None
+        msh = self.mesh.mesh
+        F = ufl.Identity(msh.geometry.dim) + ufl.grad(self.displacement)
+        points = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1 / 3, 1 / 3]])
+        expr = fem.Expression(ufl.det(F), points)
+        cmap = msh.topology.index_map(msh.topology.dim)
+        cells = np.arange(cmap.size_local, dtype=np.int32)
+        comm = msh.comm
+        from mpi4py import MPI
+
+        def min_det() -> float:
+            local = expr.eval(msh, cells).min() if len(cells) else np.inf
+            return comm.allreduce(float(local), op=MPI.MIN)
+
+        return min_det
+
+
+def build(domain: ChannelDomain, coefficients: Coefficients, physics: Physics, scales: Scales,
+          scene) -> Discretisation:
+    """The discretisation for the physics the scene needs (see fsi.physics)."""
+    from fsi import coupled, single
+
+    if physics.fluid and physics.solid:
+        return coupled.build(domain, coefficients, physics, scales, scene)
+    if physics.solid:
+        return single.build_solid(domain, coefficients, physics, scales, scene)
+    return single.build_fluid(domain, coefficients, physics, scales, scene)
+
+
+# Markers a part of the channel keeps when the other part is not solved.
+FLUID_PART = Marker.FLUID
+SOLID_PART = Marker.SOLID

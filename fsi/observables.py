@@ -1,0 +1,96 @@
+"""Quantities a user reads off a solve, in SI units: the membrane profile and its maximum
+deflection, the gap, the pressure drop and the flow rate. Collective: call on every rank."""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from mpi4py import MPI
+
+from fsi.discretisation import Discretisation
+from fsi.spaces import facets
+from geometry import Marker
+
+
+def membrane_profile(disc: Discretisation) -> tuple[np.ndarray, np.ndarray]:
+    """(X, deflection) of the membrane underside at its P2 nodes, sorted by X, on every rank.
+
+    Deflection is positive into the channel (-u_y). X is the reference position (m).
+    """
+    comm = disc.mesh.mesh.comm
+    i = disc.parts.get("displacement")
+    if i is None:
+        return np.zeros(0), np.zeros(0)
+    uy = disc.state.sub(i).sub(1).collapse()
+    V = uy.function_space
+    fdim = disc.mesh.mesh.topology.dim - 1
+    dofs = fem.locate_dofs_topological(V, fdim, facets(disc.mesh, Marker.INTERFACE))
+    dofs = dofs[dofs < V.dofmap.index_map.size_local]
+    x = V.tabulate_dof_coordinates()[dofs, 0]
+    d = -uy.x.array[dofs]
+    xs = np.concatenate(comm.allgather(x))
+    ds = np.concatenate(comm.allgather(d))
+    order = np.argsort(xs, kind="stable")
+    s = disc.scales.length
+    return xs[order] * s, ds[order] * s
+
+
+def max_deflection(X: np.ndarray, d: np.ndarray) -> float:
+    """Maximum of the P2 trace: the sorted nodes alternate vertex, midpoint, vertex, so each
+    triple (2k, 2k+1, 2k+2) is one straight edge and its quadratic's peak is exact."""
+    if len(d) == 0:
+        return 0.0
+    best = float(d.max())
+    for k in range(0, len(d) - 2, 2):
+        x0, x1, x2 = X[k : k + 3]
+        y0, y1, y2 = d[k : k + 3]
+        a = np.polyfit([x0, x1, x2], [y0, y1, y2], 2)
+        if a[0] < 0:
+            xm = -a[1] / (2 * a[0])
+            if x0 <= xm <= x2:
+                best = max(best, float(np.polyval(a, xm)))
+    return best
+
+
+def _integral(form, comm) -> float:
+    return comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)
+
+
+def pressure_drop(disc: Discretisation) -> float:
+    """Mean inlet pressure minus the (gauge 0) outlet pressure, Pa, including the Poiseuille
+    drop of the rigid channel that is not meshed."""
+    i = disc.parts.get("pressure")
+    if i is None:
+        return 0.0
+    comm = disc.mesh.mesh.comm
+    ds = ufl.Measure("ds", domain=disc.mesh.mesh, subdomain_data=disc.mesh.facet_tags)
+    p = ufl.split(disc.state)[i]
+    mean_in = _integral(p * ds(Marker.INLET), comm) / _integral(1.0 * ds(Marker.INLET), comm)
+    c = disc.coefficients
+    removed = 12.0 * float(c.eta.value) * c.inflow_value() * disc.domain.removed_upstream
+    return (mean_in + removed) * disc.scales.stress
+
+
+def flow_rate(disc: Discretisation) -> float:
+    """Volume flux through the outlet per unit width, m^2/s."""
+    i = disc.parts.get("velocity")
+    if i is None:
+        return 0.0
+    msh = disc.mesh.mesh
+    ds = ufl.Measure("ds", domain=msh, subdomain_data=disc.mesh.facet_tags)
+    v = ufl.split(disc.state)[i]
+    q = _integral(ufl.dot(v, ufl.FacetNormal(msh)) * ds(Marker.OUTLET), msh.comm)
+    return q * disc.scales.velocity * disc.scales.length
+
+
+def observables(disc: Discretisation) -> dict:
+    X, d = membrane_profile(disc)
+    dmax = max_deflection(X, d)
+    H = disc.domain.dims.H * disc.scales.length
+    return {
+        "max_deflection": dmax,
+        "min_gap": H - dmax,
+        "pressure_drop": pressure_drop(disc),
+        "flow_rate": flow_rate(disc),
+    }

@@ -1,0 +1,63 @@
+"""The scene values that continuation changes, as scaled `fem.Constant`s updated in place.
+
+Forms are compiled once; a new value of a continuable key only changes a constant (and the
+inlet profile, which follows the inlet velocity). `ramp` scales every load - external pressure
+and inflow - from rest (0) to the scene (1) for the first solve.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from dolfinx import fem
+from petsc4py import PETSc
+
+from fsi.physics import Scales
+from fsi.scene import Scene
+
+
+class Coefficients:
+    def __init__(self, mesh, scene: Scene, scales: Scales):
+        self.scales = scales
+        c = lambda: fem.Constant(mesh, PETSc.ScalarType(0.0))  # noqa: E731
+        self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
+        self.ramp.value = 1.0
+        self._listeners: list[Callable[[], None]] = []
+        for key in ("fluid.viscosity", "fluid.density", "wall.youngs_modulus",
+                    "load.external_pressure", "fluid.inlet_velocity"):
+            self.set(key, scene.get(key))
+
+    def on_change(self, listener: Callable[[], None]) -> None:
+        """Call listener (e.g. re-interpolate the inlet profile) after every change."""
+        self._listeners.append(listener)
+
+    def set(self, key: str, value: float) -> None:
+        s = self.scales
+        if key == "fluid.viscosity":
+            self.eta.value = value * s.velocity / (s.length * s.stress)
+        elif key == "fluid.density":
+            self.rho.value = value * s.velocity**2 / s.stress
+        elif key == "wall.youngs_modulus":
+            self.G.value = value / 3.0 / s.stress
+        elif key == "load.external_pressure":
+            self.pe.value = value / s.stress
+        elif key == "fluid.inlet_velocity":
+            self.U0.value = value / s.velocity
+        elif key == "ramp":
+            self.ramp.value = value
+        else:
+            raise KeyError(key)
+        for listener in self._listeners:
+            listener()
+
+    # Loads as they act (ramped).
+    @property
+    def pe_load(self):
+        return self.ramp * self.pe
+
+    @property
+    def inflow(self):
+        return self.ramp * self.U0
+
+    def inflow_value(self) -> float:
+        return float(self.ramp.value) * float(self.U0.value)

@@ -1,0 +1,77 @@
+"""What a scene needs solved, and the scales the solver works in - decided here, once.
+
+The solver works in scaled units: lengths by H, stresses by the wall's shear modulus G (by the
+viscous stress eta U/H for a rigid channel), velocities by the largest inlet velocity of the
+run. Scaled Jacobians are well conditioned and the Newton tolerances mean the same in every
+scene.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from fsi.scene import Scene
+
+# Below this Reynolds number (rho U0 H / eta) the convective term changes the deflection by
+# far less than the discretisation error; "auto" drops it.
+STOKES_REYNOLDS = 1e-3
+
+
+@dataclass(frozen=True)
+class Physics:
+    fluid: bool  # velocity and pressure are solved
+    solid: bool  # the membrane deforms (displacement, solid pressure, mesh motion)
+    convection: bool  # Navier-Stokes rather than Stokes
+
+    @property
+    def label(self) -> str:
+        if self.fluid and self.solid:
+            flow = "navier-stokes" if self.convection else "stokes"
+            return f"fsi ({flow} + neo-hookean, ALE)"
+        if self.solid:
+            return "solid only (no flow: the fluid is at rest at the outlet pressure)"
+        return f"fluid only, rigid walls ({'navier-stokes' if self.convection else 'stokes'})"
+
+
+@dataclass(frozen=True)
+class Scales:
+    length: float  # m
+    stress: float  # Pa
+    velocity: float  # m/s
+
+
+def _run_values(scene: Scene, key: str) -> list[float]:
+    """Every value key takes during the run (the scene's own and the swept ones)."""
+    values = [scene.get(key)]
+    if scene.sweep.parameter == key:
+        values += list(scene.sweep.values)
+    return values
+
+
+def choose_physics(scene: Scene) -> Physics:
+    solid = scene.wall.model != "rigid"
+    fluid = max(_run_values(scene, "fluid.inlet_velocity")) > 0
+    if not (solid or fluid):
+        fluid = True  # a rigid channel without flow still solves (trivially) for the fluid
+    mode = scene.fluid.convection
+    if mode == "auto":
+        reynolds = max(
+            rho * u * scene.geometry.H / eta
+            for rho in _run_values(scene, "fluid.density")
+            for u in _run_values(scene, "fluid.inlet_velocity")
+            for eta in _run_values(scene, "fluid.viscosity")
+        )
+        convection = fluid and reynolds >= STOKES_REYNOLDS
+    else:
+        convection = fluid and mode == "on"
+    return Physics(fluid=fluid, solid=solid, convection=convection)
+
+
+def choose_scales(scene: Scene, physics: Physics) -> Scales:
+    H = scene.geometry.H
+    velocity = max(_run_values(scene, "fluid.inlet_velocity")) or 1.0
+    if physics.solid:
+        stress = scene.wall.youngs_modulus / 3.0
+    else:
+        stress = scene.fluid.viscosity * velocity / H
+    return Scales(length=H, stress=stress, velocity=velocity)

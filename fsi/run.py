@@ -1,0 +1,195 @@
+"""A scene run: build what the scene needs, load it from rest, sweep, and write the results.
+
+Every converged sweep value is written as soon as it is reached (its row in sweep.csv, its
+profile, summary.json), so a failure later in the sweep keeps what was computed.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mpi4py import MPI
+
+from fsi import discretisation
+from fsi.channel import build_domain
+from fsi.continuation import ContinuationError, StepControl, natural
+from fsi.observables import max_deflection, membrane_profile, observables
+from fsi.output import Results, scene_toml
+from fsi.parameters import Coefficients
+from fsi.physics import choose_physics, choose_scales
+from fsi.scene import Scene
+from fsi.snes import NonlinearProblem, SolveReport
+
+log = logging.getLogger(__name__)
+
+_prefix_counter = iter(range(1_000_000))
+
+
+class RunFailed(RuntimeError):
+    """The run stopped before the end; the summary on disk says how far it got."""
+
+
+class ParameterSystem:
+    """A NonlinearProblem seen by continuation as a function of one coefficient."""
+
+    def __init__(self, problem: NonlinearProblem, coefficients: Coefficients, key: str):
+        self.problem, self.coefficients, self.key = problem, coefficients, key
+        self.iterations = 0
+
+    def set_parameter(self, value: float) -> None:
+        self.coefficients.set(self.key, value)
+
+    def solve(self) -> SolveReport:
+        report = self.problem.solve()
+        self.iterations += report.iterations
+        return report
+
+    def get_state(self):
+        return self.problem.get_state()
+
+    def set_state(self, x) -> None:
+        self.problem.set_state(x)
+
+
+@dataclass
+class Solver:
+    """Everything built for a scene, ready to solve."""
+
+    scene: Scene
+    disc: discretisation.Discretisation
+    problem: NonlinearProblem
+    build_time: float
+    rows: list[dict] = field(default_factory=list)
+
+    @property
+    def dofs(self) -> int:
+        im = self.disc.state.function_space.dofmap.index_map
+        return im.size_global * self.disc.state.function_space.dofmap.index_map_bs
+
+
+def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD) -> Solver:
+    t0 = time.perf_counter()
+    physics = choose_physics(scene)
+    scales = choose_scales(scene, physics)
+    domain = build_domain(scene, scales, comm)
+    coefficients = Coefficients(domain.mesh.mesh, scene, scales)
+    disc = discretisation.build(domain, coefficients, physics, scales, scene)
+    s = scene.solver
+    problem = NonlinearProblem(
+        disc.residual, disc.state, disc.bcs,
+        petsc_options_prefix=f"fsi{next(_prefix_counter)}_",
+        petsc_options=s.petsc,
+        min_jacobian=disc.min_jacobian_fn(),
+    )
+    problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
+    return Solver(scene, disc, problem, time.perf_counter() - t0)
+
+
+def solve_scene(solver: Solver, on_value=None) -> None:
+    """Load from rest to the scene (or to the first sweep value), then sweep.
+
+    on_value(value, report) is called at the scene and at every sweep value.
+    """
+    scene, c = solver.scene, solver.disc.coefficients
+    sw = scene.sweep
+    control = StepControl(initial_fraction=1.0 / scene.solver.load_steps,
+                          max_retries=scene.solver.max_retries)
+    if sw.parameter:
+        c.set(sw.parameter, sw.values[0])
+    c.set("ramp", 0.0)
+    solver.disc.state.x.array[:] = 0.0  # rest: no load, no flow, no deformation, pi = 0
+    ramp = ParameterSystem(solver.problem, c, "ramp")
+    reports = natural(ramp, 0.0, [1.0], control, name="load factor")
+    first = sw.values[0] if sw.parameter else None
+    if on_value:
+        on_value(first, reports[-1], ramp.iterations)
+    if sw.parameter and len(sw.values) > 1:
+        system = ParameterSystem(solver.problem, c, sw.parameter)
+
+        def at_target(value, report, is_target):
+            if is_target and on_value:
+                on_value(value, report, system.iterations)
+                system.iterations = 0
+
+        sweep_control = StepControl(initial_fraction=1.0, max_retries=scene.solver.max_retries)
+        natural(system, sw.values[0], list(sw.values[1:]), sweep_control, at_target,
+                name=sw.parameter)
+
+
+def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
+        write_fields: bool = True) -> dict:
+    """Solve the scene and write its results to out_dir; returns the summary."""
+    t_start = time.perf_counter()
+    results = Results(out_dir, comm)
+    results.write_text("scene.toml", scene_toml(scene.to_dict()))
+    solver = build(scene, comm)
+    disc = solver.disc
+    sw = scene.sweep
+    profiles = []
+    totals = {"iterations": 0}
+
+    def summary(converged: bool, **extra) -> dict:
+        last = solver.rows[-1] if solver.rows else {}
+        return {
+            **{k: last.get(k) for k in ("max_deflection", "min_gap", "pressure_drop",
+                                        "flow_rate")},
+            "newton_iterations": totals["iterations"],
+            "dofs": solver.dofs,
+            "wall_time_s": time.perf_counter() - t_start,
+            "build_time_s": solver.build_time,
+            "assembly_time_s": solver.problem.assembly_time,
+            "converged": converged,
+            "physics": disc.physics.label,
+            "mpi_ranks": comm.size,
+            "sweep_parameter": sw.parameter or None,
+            "sweep": solver.rows if sw.parameter else None,
+            **extra,
+        }
+
+    def on_value(value, report, iterations):
+        totals["iterations"] += iterations
+        obs = observables(disc)
+        X, d = membrane_profile(disc)
+        k = len(solver.rows)
+        row = {"value": value, **obs, "newton_iterations": iterations}
+        solver.rows.append(row)
+        suffix = f"_{k:03d}" if sw.parameter else ""
+        results.write_profile(f"profile{suffix}.csv", X, d)
+        profiles.append((f"{sw.parameter} = {value:g}" if sw.parameter else "", X, d))
+        if write_fields:
+            results.write_fields(f"fields{suffix}.bp", disc)
+        if sw.parameter:
+            results.write_rows("sweep.csv", solver.rows)
+        results.write_json("summary.json", summary(converged=not sw.parameter or
+                                                   k == len(sw.values) - 1))
+        if sw.parameter:
+            log.info("%s = %g: max deflection %.4g m, pressure drop %.4g Pa (%d Newton its)",
+                     sw.parameter, value, obs["max_deflection"], obs["pressure_drop"], iterations)
+
+    try:
+        solve_scene(solver, on_value)
+    except ContinuationError as err:
+        totals["iterations"] += 0
+        results.write_json("summary.json", summary(
+            converged=False, reason=err.report.message, last_converged=err.last_value,
+            message=str(err)))
+        raise RunFailed(str(err)) from err
+    finally:
+        _plot(results, profiles, sw.parameter)
+    final = summary(converged=True)
+    results.write_json("summary.json", final)
+    return final
+
+
+def _plot(results: Results, profiles, parameter: str) -> None:
+    if not profiles:
+        return
+    if parameter:
+        results.plot_profiles("profiles.png", profiles, f"membrane profiles, {parameter} sweep")
+    label, X, d = profiles[-1]
+    dmax = max_deflection(X, d)
+    results.plot_profiles("profile.png", [(label, X, d)],
+                          f"membrane profile (max deflection {dmax * 1e6:.2f} µm)")

@@ -1,0 +1,316 @@
+"""Scenes: TOML files read into frozen, validated dataclasses (SI units throughout).
+
+A scene key is ``section.field`` (``fluid.viscosity``). Every field declares its unit, meaning and
+check; the loader rejects unknown keys, wrong types and out-of-range values with a `SceneError`
+naming the key and the value. ``--set key=value`` overrides go through the same checks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+
+class SceneError(ValueError):
+    """An invalid scene: the message names the key and the offending value."""
+
+
+# Checks a field can declare: value -> error text or None.
+def _positive(v):
+    return None if v > 0 else "must be > 0"
+
+
+def _non_negative(v):
+    return None if v >= 0 else "must be >= 0"
+
+
+def _fraction(v):
+    return None if 0 < v < 0.5 else "must be in (0, 0.5)"
+
+
+def _one_of(*choices):
+    def check(v):
+        return None if v in choices else f"must be one of {', '.join(map(repr, choices))}"
+
+    return check
+
+
+def param(default, unit: str, doc: str, check=None, **kw):
+    """A scene field with its unit, meaning and validity check (kept in dataclass metadata)."""
+    meta = {"unit": unit, "doc": doc, "check": check}
+    if isinstance(default, (list, dict)):
+        return field(default_factory=lambda: type(default)(default), metadata=meta, **kw)
+    return field(default=default, metadata=meta, **kw)
+
+
+def _section(cls):
+    """Frozen dataclass whose __post_init__ type-checks and validates every field."""
+    cls = dataclass(frozen=True)(cls)
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            key = f"{self._name}.{f.name}"
+            value = _coerce(key, getattr(self, f.name), f.type)
+            object.__setattr__(self, f.name, value)
+            check = f.metadata.get("check")
+            if check is not None and not isinstance(value, (list, dict)):
+                problem = check(value)
+                if problem:
+                    raise SceneError(f"scene key '{key}' = {value!r} {problem}")
+
+    cls.__post_init__ = __post_init__
+    return cls
+
+
+def _coerce(key: str, value: Any, type_name: str):
+    """Check the TOML value against the declared type; ints are accepted for floats."""
+    if type_name == "float":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SceneError(f"scene key '{key}' = {value!r} must be a number")
+        value = float(value)
+        if not math.isfinite(value):
+            raise SceneError(f"scene key '{key}' = {value!r} must be finite")
+        return value
+    if type_name == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SceneError(f"scene key '{key}' = {value!r} must be an integer")
+        return value
+    if type_name == "bool":
+        if not isinstance(value, bool):
+            raise SceneError(f"scene key '{key}' = {value!r} must be true or false")
+        return value
+    if type_name == "str":
+        if not isinstance(value, str):
+            raise SceneError(f"scene key '{key}' = {value!r} must be a string")
+        return value
+    if type_name == "list[float]":
+        if not isinstance(value, list):
+            raise SceneError(f"scene key '{key}' = {value!r} must be a list of numbers")
+        return [_coerce(f"{key}[{i}]", v, "float") for i, v in enumerate(value)]
+    if type_name == "dict":
+        if not isinstance(value, dict):
+            raise SceneError(f"scene key '{key}' = {value!r} must be a table")
+        return dict(value)
+    raise TypeError(f"unsupported scene field type {type_name}")  # a programming error
+
+
+@_section
+class Geometry:
+    _name = "geometry"
+    H: float = param(200e-6, "m", "channel height", _positive)
+    L: float = param(1e-3, "m", "membrane length", _positive)
+    t: float = param(60e-6, "m", "membrane thickness", _positive)
+    Lu: float = param(14e-3, "m", "rigid channel length upstream of the membrane", _positive)
+    Ld: float = param(14e-3, "m", "rigid channel length downstream of the membrane", _positive)
+
+
+@_section
+class Fluid:
+    _name = "fluid"
+    viscosity: float = param(0.05, "Pa s", "dynamic viscosity eta", _positive)
+    density: float = param(1000.0, "kg/m^3", "density rho", _non_negative)
+    inlet_velocity: float = param(6.6e-3, "m/s", "mean inlet velocity U0", _non_negative)
+    convection: str = param(
+        "auto", "-", "'on', 'off' (Stokes) or 'auto' (off when Re = rho U0 H / eta < 1e-3)",
+        _one_of("auto", "on", "off"),
+    )
+
+
+@_section
+class Wall:
+    _name = "wall"
+    youngs_modulus: float = param(1.95e6, "Pa", "Young's modulus E (G = E/3)", _positive)
+    model: str = param(
+        "neo-hookean", "-", "'neo-hookean' (incompressible, u-pi) or 'rigid'",
+        _one_of("neo-hookean", "rigid"),
+    )
+    formulation: str = param(
+        "FEM-N", "-", "solid weak form: 'FEM-N' (correct) or 'FEM-C' (Carvalho's transpose)",
+        _one_of("FEM-N", "FEM-C"),
+    )
+
+
+@_section
+class Load:
+    _name = "load"
+    external_pressure: float = param(8e3, "Pa", "pressure pe on the membrane top", _non_negative)
+
+
+@_section
+class Mesh:
+    _name = "mesh"
+    membrane_cells: int = param(4, "-", "cells across the membrane thickness", _positive)
+    corner_factor: float = param(
+        4.0, "-", "membrane cell size / cell size at the membrane corners", _positive
+    )
+    fluid_cells: int = param(4, "-", "cells across the channel height far from the membrane",
+                             _positive)
+    refinement: int = param(0, "-", "halve every cell size this many times", _non_negative)
+    truncate: bool = param(
+        True, "-", "mesh only rigid_length of the rigid channel each side; the rest is exact "
+        "plane Poiseuille flow (a pressure offset)",
+    )
+    rigid_length: float = param(
+        3.0, "H", "meshed rigid channel length each side when truncated, in channel heights",
+        _positive,
+    )
+
+
+@_section
+class Solver:
+    _name = "solver"
+    mesh_motion: str = param(
+        "laplace", "-", "fluid mesh extension: 'laplace' or 'elastic' (pseudo-solid)",
+        _one_of("laplace", "elastic"),
+    )
+    stiffening: float = param(1.0, "-", "Jacobian-based stiffening exponent chi", _non_negative)
+    quadrature_degree: int = param(4, "-", "quadrature degree of every volume form", _positive)
+    rtol: float = param(1e-9, "-", "Newton relative residual tolerance", _positive)
+    atol: float = param(1e-10, "-", "Newton absolute residual tolerance (scaled units)",
+                        _positive)
+    max_iterations: int = param(25, "-", "Newton iterations per solve", _positive)
+    load_steps: int = param(2, "-", "initial number of load steps from rest to the scene",
+                            _positive)
+    max_retries: int = param(8, "-", "step halvings after a failed Newton before giving up",
+                             _non_negative)
+    petsc: dict = param({}, "-", "extra PETSc options, PETSc's own keys (e.g. snes_monitor)")
+
+
+@_section
+class Sweep:
+    _name = "sweep"
+    parameter: str = param("", "-", "scene key swept by continuation ('' for a single solve)")
+    values: list[float] = param([], "key's unit", "values of the swept key, in order")
+    method: str = param(
+        "natural", "-", "'natural' (predictor + adaptive steps) or 'arclength' (passes folds)",
+        _one_of("natural", "arclength"),
+    )
+
+
+SECTIONS = {
+    cls._name: cls for cls in (Geometry, Fluid, Wall, Load, Mesh, Solver, Sweep)
+}
+
+# Keys whose change needs no new mesh or forms: continuation updates them in place.
+CONTINUABLE = (
+    "load.external_pressure",
+    "fluid.inlet_velocity",
+    "fluid.viscosity",
+    "fluid.density",
+    "wall.youngs_modulus",
+)
+
+
+@dataclass(frozen=True)
+class Scene:
+    geometry: Geometry = field(default_factory=Geometry)
+    fluid: Fluid = field(default_factory=Fluid)
+    wall: Wall = field(default_factory=Wall)
+    load: Load = field(default_factory=Load)
+    mesh: Mesh = field(default_factory=Mesh)
+    solver: Solver = field(default_factory=Solver)
+    sweep: Sweep = field(default_factory=Sweep)
+
+    def __post_init__(self):
+        sw = self.sweep
+        if sw.parameter:
+            if sw.parameter not in CONTINUABLE:
+                raise SceneError(
+                    f"scene key 'sweep.parameter' = {sw.parameter!r} must be one of "
+                    f"{', '.join(CONTINUABLE)}"
+                )
+            if not sw.values:
+                raise SceneError(f"scene key 'sweep.values' = {sw.values!r} must not be empty")
+            section, name = sw.parameter.split(".")
+            probe = dataclasses.asdict(getattr(self, section))
+            for v in sw.values:  # each value must be valid for the key it sets
+                SECTIONS[section](**{**probe, name: v})
+        elif sw.values:
+            raise SceneError(
+                f"scene key 'sweep.values' = {sw.values!r} given without 'sweep.parameter'"
+            )
+
+    def get(self, key: str):
+        section, name = split_key(key)
+        return getattr(getattr(self, section), name)
+
+    def with_value(self, key: str, value) -> "Scene":
+        return apply_overrides(self, {key: value})
+
+    def to_dict(self) -> dict:
+        return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+
+
+def split_key(key: str) -> tuple[str, str]:
+    section, _, name = key.partition(".")
+    cls = SECTIONS.get(section)
+    if cls is None or name not in {f.name for f in dataclasses.fields(cls)}:
+        raise SceneError(f"unknown scene key '{key}'")
+    return section, name
+
+
+def from_dict(data: dict) -> Scene:
+    """Build a Scene from nested tables, rejecting unknown sections and keys."""
+    if not isinstance(data, dict):
+        raise SceneError(f"scene must be a table of sections, got {data!r}")
+    sections = {}
+    for section, table in data.items():
+        if section not in SECTIONS:
+            raise SceneError(f"unknown scene section '{section}'")
+        if not isinstance(table, dict):
+            raise SceneError(f"scene section '{section}' = {table!r} must be a table")
+        for name in table:
+            split_key(f"{section}.{name}")
+        sections[section] = SECTIONS[section](**table)
+    return Scene(**sections)
+
+
+def apply_overrides(scene: Scene, overrides: dict[str, Any]) -> Scene:
+    data = scene.to_dict()
+    for key, value in overrides.items():
+        section, name = split_key(key)
+        data[section][name] = value
+    return from_dict(data)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """'key=value' with a TOML value; a bare word that is not TOML is taken as a string."""
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise SceneError(f"override {text!r} must look like section.key=value")
+    split_key(key)
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key, value
+
+
+def load(path: str | Path, overrides: list[str] = ()) -> Scene:
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise SceneError(f"scene file '{path}' does not exist") from None
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(f"scene file '{path}' is not valid TOML: {err}") from None
+    scene = from_dict(data)
+    return apply_overrides(scene, dict(parse_override(o) for o in overrides))
+
+
+def describe_keys() -> list[tuple[str, str, Any, str]]:
+    """(key, unit, default, meaning) for every scene key."""
+    rows = []
+    for section, cls in SECTIONS.items():
+        defaults = cls()
+        for f in dataclasses.fields(cls):
+            rows.append(
+                (f"{section}.{f.name}", f.metadata["unit"], getattr(defaults, f.name),
+                 f.metadata["doc"])
+            )
+    return rows

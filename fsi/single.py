@@ -1,0 +1,68 @@
+"""Single-physics discretisations, used when the scene does not need the other field.
+
+No flow: the fluid is at rest at the outlet pressure (gauge 0), so it exerts no traction and
+only the membrane is solved. Rigid wall: only the fluid is solved, on a mesh that does not move.
+Both live on the matching part of the full channel mesh, so they agree with the coupled solve.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+from dolfinx import fem
+
+from forms import fluid, loads, solid
+from fsi.channel import restrict
+from fsi.discretisation import Discretisation
+from fsi.spaces import boundary_condition, inlet_profile, measures, mixed_space, p1, p2_vector
+from geometry import Marker
+
+
+def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
+    result = restrict(domain.mesh, Marker.SOLID)
+    msh = result.mesh
+    c = coefficients
+    W = mixed_space(msh, [p2_vector(msh), p1(msh)])
+    state = fem.Function(W)
+    u, pi = ufl.split(state)
+    phi, r = ufl.split(ufl.TestFunction(W))
+    dx, ds = measures(result, scene.solver.quadrature_degree)
+    n = ufl.FacetNormal(msh)
+    P = solid.incompressible_neo_hookean_piola(u, pi, c.G)
+    R = solid.equilibrium(P, phi, dx, solid.Pairing(scene.wall.formulation))
+    R += solid.incompressibility(u, r, dx)
+    R += loads.follower_pressure(u, phi, c.pe_load, n, ds(Marker.TOP))
+    bcs = [boundary_condition(W.sub(0), result, [Marker.CLAMP])]
+    return Discretisation(
+        physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
+        bcs=bcs, coefficients=c, parts={"displacement": 0, "solid_pressure": 1},
+        displacement=u,
+    )
+
+
+def build_fluid(domain, coefficients, physics, scales, scene) -> Discretisation:
+    result = restrict(domain.mesh, Marker.FLUID)
+    msh = result.mesh
+    c = coefficients
+    W = mixed_space(msh, [p2_vector(msh), p1(msh)])
+    state = fem.Function(W)
+    v, p = ufl.split(state)
+    psi, q = ufl.split(ufl.TestFunction(W))
+    dx, ds = measures(result, scene.solver.quadrature_degree)
+    u = fem.Constant(msh, np.zeros(msh.geometry.dim))  # the mesh does not move
+    n = ufl.FacetNormal(msh)
+    R = fluid.viscous_momentum(v, p, psi, u, c.eta, dx)
+    if physics.convection:
+        R += fluid.convection(v, psi, u, c.rho, dx)
+    R += fluid.continuity(v, q, u, dx)
+    p_out = 12.0 * c.eta * c.inflow * domain.removed_downstream
+    R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
+    Wv = W.sub(0)
+    bcs = [
+        boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c)),
+        boundary_condition(Wv, result, [Marker.WALL, Marker.INTERFACE]),
+    ]
+    return Discretisation(
+        physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
+        bcs=bcs, coefficients=c, parts={"velocity": 0, "pressure": 1},
+    )

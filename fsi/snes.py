@@ -1,0 +1,214 @@
+"""The one adapter between UFL residuals and PETSc SNES (shaped like dolfinx 0.10's
+`NonlinearProblem`, so that upgrading deletes it).
+
+Newton with the exact Jacobian (the UFL derivative of the residual), MUMPS LU by default;
+any PETSc option can be set through `petsc_options` (PETSc's own keys, without the prefix).
+A step that would invert an element is shortened before it is taken.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+
+log = logging.getLogger(__name__)
+
+DEFAULT_OPTIONS = {
+    "snes_type": "newtonls",
+    "snes_linesearch_type": "basic",
+    "ksp_type": "preonly",
+    "pc_type": "lu",
+    "pc_factor_mat_solver_type": "mumps",
+    "mat_mumps_icntl_14": 100,  # workspace margin: ALE Jacobians fill in more than estimated
+    "snes_stol": 0.0,
+}
+
+# Why SNES stopped, in words a user can act on.
+_REASONS = {
+    "DIVERGED_FUNCTION_DOMAIN": "inverted element (det F <= 0)",
+    "DIVERGED_FNORM_NAN": "residual is NaN (inverted element or overflow)",
+    "DIVERGED_MAX_IT": "maximum Newton iterations reached",
+    "DIVERGED_LINEAR_SOLVE": "linear solve failed (singular Jacobian?)",
+    "DIVERGED_LINE_SEARCH": "line search failed (diverging Newton)",
+    "DIVERGED_DTOL": "residual grew beyond the divergence tolerance",
+    "DIVERGED_FUNCTION_COUNT": "too many residual evaluations",
+}
+
+
+def _reason_name(code: int) -> str:
+    for name, value in vars(PETSc.SNES.ConvergedReason).items():
+        if not name.startswith("_") and value == code and name != "ITERATING":
+            return name.removeprefix("CONVERGED_").removeprefix("REASON_")
+    return str(code)
+
+
+@dataclass(frozen=True)
+class SolveReport:
+    converged: bool
+    reason: str  # PETSc's reason, e.g. FNORM_RELATIVE or DIVERGED_MAX_IT
+    message: str  # the reason in words
+    iterations: int
+    residual_norms: tuple[float, ...]
+
+    @property
+    def final_residual(self) -> float:
+        return self.residual_norms[-1] if self.residual_norms else float("nan")
+
+
+class SolveError(RuntimeError):
+    """Newton did not converge; `report` says why."""
+
+    def __init__(self, report: SolveReport, where: str = ""):
+        self.report = report
+        self.where = where
+        super().__init__(f"Newton failed{where}: {report.message} after {report.iterations} "
+                         f"iterations (residual {report.final_residual:.3e})")
+
+
+class NonlinearProblem:
+    """F(u) = 0 with Dirichlet conditions, solved by SNES.
+
+    Args:
+        F: residual form (linear in the test function).
+        u: the unknown; holds the initial guess and, after `solve`, the solution.
+        bcs: Dirichlet conditions.
+        petsc_options_prefix: required, so options of several problems never mix.
+        petsc_options: PETSc options (keys without the prefix) over `DEFAULT_OPTIONS`.
+        min_jacobian: optional callable giving min det F of the current `u` (all ranks); a
+            Newton step that would make it non-positive is halved until it does not.
+        form_compiler_options / jit_options: passed to `fem.form`.
+    """
+
+    def __init__(
+        self,
+        F: ufl.Form,
+        u: fem.Function,
+        bcs: list[fem.DirichletBC],
+        petsc_options_prefix: str,
+        petsc_options: Optional[dict] = None,
+        J: Optional[ufl.Form] = None,
+        min_jacobian: Optional[Callable[[], float]] = None,
+        form_compiler_options: Optional[dict] = None,
+        jit_options: Optional[dict] = None,
+    ):
+        if not petsc_options_prefix:
+            raise ValueError("petsc_options_prefix is required")
+        self.u = u
+        self.bcs = bcs
+        if J is None:
+            J = ufl.derivative(F, u, ufl.TrialFunction(u.function_space))
+        kw = dict(form_compiler_options=form_compiler_options, jit_options=jit_options)
+        self.L = fem.form(F, **kw)
+        self.a = fem.form(J, **kw)
+        self.b = fem_petsc.create_vector(self.L)
+        self.A = fem_petsc.create_matrix(self.a)
+        self.x = self.b.duplicate()
+        self._min_jacobian = min_jacobian
+        self.assembly_time = 0.0
+        self.step_cuts = 0
+
+        comm = u.function_space.mesh.comm
+        self.snes = PETSc.SNES().create(comm)
+        self.snes.setOptionsPrefix(petsc_options_prefix)
+        opts = PETSc.Options()
+        self._prefix = petsc_options_prefix
+        self._options = {**DEFAULT_OPTIONS, **(petsc_options or {})}
+        for key, value in self._options.items():
+            opts[f"{petsc_options_prefix}{key}"] = value
+        # The options stay in the database under this problem's own prefix: MUMPS reads its
+        # ICNTLs only when the first factorisation is made.
+        self.snes.setFromOptions()
+        self.snes.setFunction(self._F, self.b)
+        self.snes.setJacobian(self._J, self.A)
+        self.snes.setConvergenceHistory()
+        if min_jacobian is not None:
+            self.snes.setLineSearchPreCheck(self._keep_elements_valid)
+
+    def set_tolerances(self, rtol: float, atol: float, max_it: int) -> None:
+        self.snes.setTolerances(rtol=rtol, atol=atol, max_it=max_it)
+
+    # -- state as PETSc vectors, for continuation ------------------------------------------
+    def _to_u(self, x: PETSc.Vec) -> None:
+        x.copy(self.u.x.petsc_vec)
+        self.u.x.scatter_forward()
+
+    def get_state(self) -> PETSc.Vec:
+        return self.u.x.petsc_vec.copy()
+
+    def set_state(self, x: PETSc.Vec) -> None:
+        self._to_u(x)
+
+    # -- SNES callbacks ----------------------------------------------------------------------
+    def _F(self, snes, x: PETSc.Vec, b: PETSc.Vec) -> None:
+        t0 = PETSc.Log.getTime()
+        self._to_u(x)
+        with b.localForm() as b_local:
+            b_local.set(0.0)
+        fem_petsc.assemble_vector(b, self.L)
+        fem_petsc.apply_lifting(b, [self.a], bcs=[self.bcs], x0=[x], alpha=-1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        fem_petsc.set_bc(b, self.bcs, x, -1.0)
+        self.assembly_time += PETSc.Log.getTime() - t0
+
+    def _J(self, snes, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
+        t0 = PETSc.Log.getTime()
+        A.zeroEntries()
+        fem_petsc.assemble_matrix(A, self.a, bcs=self.bcs)
+        A.assemble()
+        self.assembly_time += PETSc.Log.getTime() - t0
+
+    def _keep_elements_valid(self, x: PETSc.Vec, y: PETSc.Vec, *args):
+        """Line-search pre-check: halve the step y (x_new = x - y) while it inverts an element."""
+        trial = x.duplicate()
+        for _ in range(30):
+            x.copy(trial)
+            trial.axpy(-1.0, y)
+            self._to_u(trial)
+            if self._min_jacobian() > 0.0:
+                break
+            y.scale(0.5)
+            self.step_cuts += 1
+        self._to_u(x)
+        trial.destroy()
+        return y, True
+
+    # -- solve -----------------------------------------------------------------------------
+    def solve(self) -> SolveReport:
+        """Newton from the current `u`; `u` holds the last iterate on return (check the report)."""
+        self.u.x.petsc_vec.copy(self.x)
+        self.snes.solve(None, self.x)
+        reason = self.snes.getConvergedReason()
+        name = _reason_name(reason)
+        history, _ = self.snes.getConvergenceHistory()
+        self._to_u(self.x)
+        report = SolveReport(
+            converged=reason > 0,
+            reason=name,
+            message=_REASONS.get(name, name.lower().replace("_", " ")),
+            iterations=self.snes.getIterationNumber(),
+            residual_norms=tuple(float(r) for r in np.atleast_1d(history)),
+        )
+        log.debug("newton: %s in %d iterations", report.reason, report.iterations)
+        return report
+
+    def assemble_residual(self, out: PETSc.Vec) -> PETSc.Vec:
+        """The residual at the current `u` (used by arclength continuation)."""
+        x = self.u.x.petsc_vec.copy()
+        self._F(None, x, out)
+        x.destroy()
+        return out
+
+    def assemble_jacobian(self) -> PETSc.Mat:
+        self._J(None, self.u.x.petsc_vec, self.A, self.A)
+        return self.A
+
+    def destroy(self) -> None:
+        for obj in (self.snes, self.A, self.b, self.x):
+            obj.destroy()
