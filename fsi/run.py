@@ -70,9 +70,11 @@ class Solver:
         return im.size_global * self.disc.state.function_space.dofmap.index_map_bs
 
 
-def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD) -> Solver:
+def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, physics=None) -> Solver:
+    """Build the discretisation and solver; `physics` overrides the scene's own choice (so
+    tests can compare a skipped path with the full one)."""
     t0 = time.perf_counter()
-    physics = choose_physics(scene)
+    physics = physics or choose_physics(scene)
     scales = choose_scales(scene, physics)
     domain = build_domain(scene, scales, comm)
     coefficients = Coefficients(domain.mesh.mesh, scene, scales)

@@ -49,7 +49,6 @@ def param(default, unit: str, doc: str, check=None, **kw):
 
 def _section(cls):
     """Frozen dataclass whose __post_init__ type-checks and validates every field."""
-    cls = dataclass(frozen=True)(cls)
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -62,8 +61,8 @@ def _section(cls):
                 if problem:
                     raise SceneError(f"scene key '{key}' = {value!r} {problem}")
 
-    cls.__post_init__ = __post_init__
-    return cls
+    cls.__post_init__ = __post_init__  # before dataclass(), which wires it into __init__
+    return dataclass(frozen=True)(cls)
 
 
 def _coerce(key: str, value: Any, type_name: str):

@@ -1,0 +1,17 @@
+# The container route: the same Debian 13 packages as scripts/setup (scripts/debian-packages.txt).
+FROM debian:trixie
+ENV DEBIAN_FRONTEND=noninteractive
+COPY scripts/debian-packages.txt /tmp/debian-packages.txt
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends \
+       $(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' /tmp/debian-packages.txt) \
+    && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
+COPY . /src
+# scripts/setup finds the packages in place and makes the venv with the editable install.
+RUN bash scripts/setup
+ENV OPENBLAS_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# The image's check: the whole test suite, serially and on 2 ranks.
+RUN make test
+ENTRYPOINT ["scripts/fsi-env"]
+CMD ["fsi", "--help"]

@@ -1,0 +1,25 @@
+# The README's two commands: `make demo` and `make test`. Both set up the environment first
+# (scripts/setup is idempotent: seconds when everything is in place).
+ENV := scripts/fsi-env
+PYTEST := python -m pytest -q -p no:cacheprovider
+
+.PHONY: setup demo test test-serial test-mpi bench clean
+
+setup:
+	bash scripts/setup
+
+demo: setup
+	$(ENV) fsi run demos/microchannel_2d.toml --out results/microchannel_2d
+
+test: setup
+	$(ENV) $(PYTEST)
+	$(ENV) mpirun -n 2 tests/mpi-pytest $(PYTEST)
+
+test-serial: setup
+	$(ENV) $(PYTEST)
+
+test-mpi: setup
+	$(ENV) mpirun -n 2 tests/mpi-pytest $(PYTEST)
+
+clean:
+	rm -rf results .venv

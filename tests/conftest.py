@@ -1,0 +1,42 @@
+import os
+import tempfile
+from pathlib import Path
+
+import pytest
+from mpi4py import MPI
+
+from fsi import scene as scenes
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def comm():
+    return MPI.COMM_WORLD
+
+
+@pytest.fixture
+def shared_tmp(comm):
+    """A temporary folder that every rank sees under the same name."""
+    path = tempfile.mkdtemp(prefix="fsi-test-") if comm.rank == 0 else None
+    path = comm.bcast(path, root=0)
+    yield Path(path)
+    comm.barrier()
+
+
+def coarse(**overrides) -> scenes.Scene:
+    """The paper scene on a coarse mesh (tests), with overrides given as key=value."""
+    base = {"mesh.membrane_cells": 2, "mesh.fluid_cells": 2, "mesh.corner_factor": 2.0}
+    return scenes.apply_overrides(scenes.load(ROOT / "demos" / "microchannel_2d.toml"),
+                                  {**base, **overrides})
+
+
+@pytest.fixture
+def coarse_scene():
+    return coarse
+
+
+def env_for_subprocess() -> dict:
+    env = dict(os.environ)
+    env.pop("OMPI_COMM_WORLD_RANK", None)
+    return env

@@ -1,0 +1,81 @@
+"""Scene files: defaults, overrides, and one-line errors naming the key and value."""
+
+import math
+
+import pytest
+
+from fsi import cli
+from fsi import scene as scenes
+
+from conftest import ROOT
+
+
+def test_demo_scene_is_the_paper_fig9d_case():
+    s = scenes.load(ROOT / "demos" / "microchannel_2d.toml")
+    assert s.fluid.inlet_velocity == 6.6e-3
+    assert s.fluid.viscosity == 0.05
+    assert s.load.external_pressure == 8e3
+    assert s.wall.youngs_modulus == 1.95e6
+    assert (s.geometry.H, s.geometry.L, s.geometry.t) == (200e-6, 1e-3, 60e-6)
+
+
+def test_override_parses_toml_values_and_bare_words():
+    s = scenes.load(ROOT / "demos" / "microchannel_2d.toml",
+                    ["load.external_pressure=4000", "wall.model=rigid",
+                     "sweep.parameter=fluid.inlet_velocity", "sweep.values=[0, 1e-3]"])
+    assert s.load.external_pressure == 4000.0
+    assert s.wall.model == "rigid"
+    assert s.sweep.values == [0.0, 1e-3]
+
+
+@pytest.mark.parametrize(
+    "data, fragment",
+    [
+        ({"fluid": {"viscosty": 1.0}}, "'fluid.viscosty'"),
+        ({"fluids": {}}, "'fluids'"),
+        ({"fluid": {"viscosity": "thick"}}, "'fluid.viscosity' = 'thick'"),
+        ({"fluid": {"viscosity": -1.0}}, "'fluid.viscosity' = -1.0"),
+        ({"fluid": {"viscosity": 0}}, "'fluid.viscosity' = 0"),
+        ({"geometry": {"t": math.nan}}, "'geometry.t' = nan"),
+        ({"geometry": {"H": math.inf}}, "'geometry.H' = inf"),
+        ({"wall": {"model": "steel"}}, "'wall.model' = 'steel'"),
+        ({"mesh": {"membrane_cells": 2.5}}, "'mesh.membrane_cells' = 2.5"),
+        ({"mesh": {"truncate": "yes"}}, "'mesh.truncate' = 'yes'"),
+        ({"sweep": {"parameter": "geometry.H", "values": [1.0]}}, "'sweep.parameter'"),
+        ({"sweep": {"parameter": "load.external_pressure"}}, "'sweep.values' = []"),
+        ({"sweep": {"parameter": "load.external_pressure", "values": [1.0, -2.0]}},
+         "'load.external_pressure' = -2.0"),
+        ({"sweep": {"values": [1.0]}}, "'sweep.values'"),
+    ],
+)
+def test_bad_scene_names_key_and_value(data, fragment):
+    with pytest.raises(scenes.SceneError) as err:
+        scenes.from_dict(data)
+    assert fragment in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize(
+    "override",
+    ["fluid.viscosity=-3", "nosuch.key=1", "fluid.viscosity", "geometry.L=nan"],
+)
+def test_cli_bad_input_exits_2_with_one_line(override, capsys, shared_tmp):
+    code = cli.main(["run", str(ROOT / "demos" / "microchannel_2d.toml"), "--set", override,
+                     "--out", str(shared_tmp / "never")])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.rank == 0:
+        assert len(err) == 1 and err[0].startswith("fsi: error:")
+    assert not (shared_tmp / "never").exists()
+
+
+def test_scene_keys_lists_every_fixed_key(capsys):
+    assert cli.main(["scene-keys"]) == 0
+    out = capsys.readouterr().out
+    for key in ["geometry.H", "geometry.L", "geometry.t", "geometry.Lu", "geometry.Ld",
+                "fluid.viscosity", "fluid.density", "fluid.inlet_velocity",
+                "wall.youngs_modulus", "wall.model", "load.external_pressure",
+                "sweep.parameter", "sweep.values"]:
+        assert key in out
