@@ -1,7 +1,7 @@
 # The README's two commands: `make demo` and `make test`. Both set up the environment first
 # (scripts/setup is idempotent: seconds when everything is in place).
 ENV := scripts/fsi-env
-PYTEST := python -m pytest -q -p no:cacheprovider
+PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
 .PHONY: setup demo test test-serial test-mpi bench clean
 

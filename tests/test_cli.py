@@ -1,0 +1,63 @@
+"""`fsi run` end to end on coarse meshes: the files a user reads are written and consistent."""
+
+import csv
+import json
+
+import pytest
+
+from fsi import cli
+from fsi import scene as scenes
+
+from conftest import ROOT
+
+COARSE = ["mesh.membrane_cells=2", "mesh.fluid_cells=2", "mesh.corner_factor=2.0"]
+
+
+def run(scene, out, *extra):
+    args = ["run", str(ROOT / "demos" / scene), "--out", str(out), "--quiet"]
+    for o in COARSE + list(extra):
+        args += ["--set", o]
+    return cli.main(args)
+
+
+def test_single_run_writes_summary_profile_and_fields(shared_tmp):
+    out = shared_tmp / "single"
+    assert run("microchannel_2d.toml", out) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("max_deflection", "min_gap", "pressure_drop", "flow_rate", "newton_iterations",
+                "dofs", "wall_time_s", "converged", "physics"):
+        assert key in summary
+    assert summary["converged"] is True
+    assert summary["max_deflection"] + summary["min_gap"] == pytest.approx(200e-6)
+    rows = list(csv.reader((out / "profile.csv").open()))
+    assert rows[0] == ["x_m", "deflection_m"]
+    deflection = [float(r[1]) for r in rows[1:]]
+    assert max(deflection) == pytest.approx(summary["max_deflection"], rel=1e-3)
+    assert (out / "profile.png").stat().st_size > 0
+    assert (out / "fields.bp").is_dir()
+    # The resolved scene is written beside the results and re-runs as it is.
+    rerun = scenes.load(out / "scene.toml")
+    assert rerun == scenes.load(ROOT / "demos" / "microchannel_2d.toml", COARSE)
+
+
+def test_sweep_writes_one_row_per_value(shared_tmp):
+    out = shared_tmp / "sweep"
+    assert run("fig9_profiles.toml", out) == 0
+    rows = list(csv.DictReader((out / "sweep.csv").open()))
+    assert [float(r["value"]) for r in rows] == [0.0, 2.2e-3, 4.4e-3, 6.6e-3]
+    deflections = [float(r["max_deflection"]) for r in rows]
+    assert deflections == sorted(deflections, reverse=True)  # flow pushes the membrane back
+    assert (out / "profiles.png").exists() and (out / "profile_003.csv").exists()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["converged"] and len(summary["sweep"]) == 4
+
+
+def test_failed_solve_reports_and_keeps_results(shared_tmp, capsys):
+    out = shared_tmp / "fail"
+    # One Newton iteration per step and no retries cannot reach the load: a clean failure.
+    code = run("microchannel_2d.toml", out, "solver.max_iterations=1", "solver.max_retries=0")
+    assert code == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["converged"] is False
+    assert "maximum Newton iterations" in summary["reason"]
+    assert summary["last_converged"] == 0.0
