@@ -42,6 +42,7 @@ class StepControl:
     grow: float = 2.0
     shrink: float = 0.5
     max_retries: int = 8
+    min_fraction: float = 1e-4  # smallest step, as a fraction of the distance to the target
 
 
 Callback = Callable[[float, SolveReport, bool], None]
@@ -66,6 +67,7 @@ def natural(
     reports = []
     for target in targets:
         step = (target - value) * control.initial_fraction if target != value else 0.0
+        min_step = abs(target - value) * control.min_fraction
         while True:
             next_value = target if abs(target - value) <= abs(step) * (1 + 1e-12) else value + step
             converged_state = history[-1][1]
@@ -80,7 +82,7 @@ def natural(
                 log.info("%s = %.6g: %s; halving the step", name, next_value, report.message)
                 system.set_state(converged_state)
                 system.set_parameter(value)
-                if retries > control.max_retries:
+                if retries > control.max_retries or abs(step * control.shrink) < min_step:
                     raise ContinuationError(
                         f"continuation in {name} stopped at {name} = {next_value:.6g} "
                         f"({report.message}); last converged {name} = {value:.6g}. Try more "
@@ -126,3 +128,140 @@ def solve_or_raise(system: System, where: str) -> SolveReport:
     if not report.converged:
         raise SolveError(report, where)
     return report
+
+
+class BorderedSystem(System, Protocol):
+    """What pseudo-arclength needs beyond a `System`: the residual and Jacobian solves at the
+    current state and parameter."""
+
+    def residual(self) -> PETSc.Vec: ...
+    def factor_jacobian(self) -> None: ...
+    def jacobian_solve(self, rhs: PETSc.Vec) -> PETSc.Vec: ...
+
+
+@dataclass(frozen=True)
+class ArclengthControl:
+    step: float  # initial arclength step, in the parameter's units
+    max_step: float
+    min_step: float
+    max_steps: int = 200
+    tol: float = 1e-9  # residual norm
+    max_iterations: int = 12
+    fd_step: float = 1e-7  # relative finite-difference step for dR/dlambda
+
+
+def arclength(
+    system: BorderedSystem,
+    start: float,
+    stop: Callable[[float, int], bool],
+    control: ArclengthControl,
+    on_step: Callable[[float, int], None] | None = None,
+    name: str = "parameter",
+) -> list[float]:
+    """Pseudo-arclength continuation (Keller's bordering) from a converged state at `start`.
+
+    Follows the solution branch through folds, where the parameter turns back, until
+    stop(value, step_number) is true. The arclength equation weights the state increment by
+    1/size so that the parameter and the state count alike. Returns the parameter values
+    of the converged steps.
+    """
+    value = start
+    x0 = system.get_state()
+    n = max(x0.getSize(), 1)
+    theta = 1.0 / n
+    dx0, dl0 = _tangent(system, value, control, x0)
+    ds = control.step
+    values = []
+    for k in range(control.max_steps):
+        while True:
+            ok, its = _corrector(system, x0, value, dx0, dl0, ds, theta, control)
+            if ok:
+                break
+            system.set_state(x0)
+            system.set_parameter(value)
+            ds *= 0.5
+            if ds < control.min_step:
+                raise ContinuationError(
+                    f"arclength continuation in {name} stopped near {name} = {value:.6g}: "
+                    "the corrector does not converge even for the smallest step",
+                    value, SolveReport(False, "DIVERGED_MAX_IT", "corrector failed", its, ()),
+                )
+        new_value = system.current_parameter
+        x1 = system.get_state()
+        # Secant tangent through the last two points, normalised in the arclength metric.
+        dx = x1.copy()
+        dx.axpy(-1.0, x0)
+        dl = new_value - value
+        norm = math.sqrt(theta * dx.dot(dx) + dl * dl)
+        dx.scale(1.0 / norm)
+        dx0.destroy()
+        dx0, dl0 = dx, dl / norm
+        x0.destroy()
+        x0, value = x1, new_value
+        values.append(value)
+        if on_step is not None:
+            on_step(value, its)
+        if stop(value, k):
+            break
+        if its <= 4:
+            ds = min(ds * 1.5, control.max_step)
+    return values
+
+
+def _dR_dlambda(system: BorderedSystem, value: float, control: ArclengthControl) -> PETSc.Vec:
+    r0 = system.residual().copy()
+    h = control.fd_step * max(abs(value), 1.0)
+    system.set_parameter(value + h)
+    r1 = system.residual().copy()
+    system.set_parameter(value)
+    r1.axpy(-1.0, r0)
+    r1.scale(1.0 / h)
+    r0.destroy()
+    return r1
+
+
+def _tangent(system, value, control, x0):
+    """Initial tangent: J dx = -dR/dlambda with dlambda = 1 (the branch is followed upward)."""
+    system.set_state(x0)
+    system.set_parameter(value)
+    rl = _dR_dlambda(system, value, control)
+    rl.scale(-1.0)
+    system.factor_jacobian()
+    dx = system.jacobian_solve(rl).copy()
+    theta = 1.0 / max(x0.getSize(), 1)
+    norm = math.sqrt(theta * dx.dot(dx) + 1.0)
+    dx.scale(1.0 / norm)
+    return dx, 1.0 / norm
+
+
+def _corrector(system, x0, value, dx0, dl0, ds, theta, control):
+    """Newton on [R(x, l) = 0, theta dx0.(x - x0) + dl0 (l - l0) = ds] by bordering."""
+    x = x0.copy()
+    x.axpy(ds, dx0)
+    lam = value + ds * dl0
+    system.set_state(x)
+    system.set_parameter(lam)
+    for its in range(1, control.max_iterations + 1):
+        r = system.residual().copy()
+        d = x.copy()
+        d.axpy(-1.0, x0)
+        N = theta * dx0.dot(d) + dl0 * (lam - value) - ds
+        if r.norm() < control.tol and abs(N) < control.tol * max(abs(ds), 1.0):
+            return True, its - 1
+        rl = _dR_dlambda(system, lam, control)
+        system.factor_jacobian()
+        r.scale(-1.0)
+        z1 = system.jacobian_solve(r).copy()
+        rl.scale(-1.0)
+        z2 = system.jacobian_solve(rl).copy()
+        dlam = -(N + theta * dx0.dot(z1)) / (dl0 + theta * dx0.dot(z2))
+        x.axpy(1.0, z1)
+        x.axpy(dlam, z2)
+        lam += dlam
+        system.set_state(x)
+        system.set_parameter(lam)
+        for v in (r, d, rl, z1, z2):
+            v.destroy()
+        if not math.isfinite(lam):
+            return False, its
+    return False, control.max_iterations

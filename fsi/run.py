@@ -15,7 +15,13 @@ from mpi4py import MPI
 
 from fsi import discretisation
 from fsi.channel import build_domain
-from fsi.continuation import ContinuationError, StepControl, natural
+from fsi.continuation import (
+    ArclengthControl,
+    ContinuationError,
+    StepControl,
+    arclength,
+    natural,
+)
 from fsi.observables import max_deflection, membrane_profile, observables
 from fsi.output import Results, scene_toml
 from fsi.parameters import Coefficients
@@ -52,6 +58,37 @@ class ParameterSystem:
 
     def set_state(self, x) -> None:
         self.problem.set_state(x)
+
+
+class ScaledParameterSystem(ParameterSystem):
+    """The sweep seen by arclength continuation: parameter s in [0, 1] maps to
+    start + s (end - start), so that the parameter and the (scaled) state weigh alike."""
+
+    def __init__(self, problem, coefficients, key, start: float, end: float):
+        super().__init__(problem, coefficients, key)
+        self.start, self.span = start, end - start
+        self.current_parameter = 0.0
+        self._r = problem.b.duplicate()
+        self._ksp = problem.snes.getKSP()
+
+    def value(self, s: float) -> float:
+        return self.start + s * self.span
+
+    def set_parameter(self, s: float) -> None:
+        self.current_parameter = s
+        super().set_parameter(self.value(s))
+
+    def residual(self):
+        return self.problem.assemble_residual(self._r)
+
+    def factor_jacobian(self) -> None:
+        A = self.problem.assemble_jacobian()
+        self._ksp.setOperators(A)
+
+    def jacobian_solve(self, rhs):
+        out = rhs.duplicate()
+        self._ksp.solve(rhs, out)
+        return out
 
 
 @dataclass
@@ -116,9 +153,33 @@ def solve_scene(solver: Solver, on_value=None) -> None:
                 on_value(value, report, system.iterations)
                 system.iterations = 0
 
+        if sw.method == "arclength":
+            _arclength_sweep(solver, on_value)
+            return
         sweep_control = StepControl(initial_fraction=1.0, max_retries=scene.solver.max_retries)
         natural(system, sw.values[0], list(sw.values[1:]), sweep_control, at_target,
                 name=sw.parameter)
+
+
+def _arclength_sweep(solver: Solver, on_value) -> None:
+    """From the first to the last sweep value along the solution branch, through folds; every
+    step is recorded, and the last value is solved exactly."""
+    sw = solver.scene.sweep
+    system = ScaledParameterSystem(solver.problem, solver.disc.coefficients, sw.parameter,
+                                   sw.values[0], sw.values[-1])
+    control = ArclengthControl(step=0.1, max_step=0.25, min_step=1e-4,
+                               tol=solver.scene.solver.atol * 10)
+
+    def step(s, its):
+        if s < 1.0 and on_value:
+            on_value(system.value(s), None, its)
+
+    arclength(system, 0.0, stop=lambda s, k: s >= 1.0, control=control, on_step=step,
+              name=sw.parameter)
+    natural(ParameterSystem(solver.problem, solver.disc.coefficients, sw.parameter),
+            system.value(system.current_parameter), [sw.values[-1]],
+            StepControl(initial_fraction=1.0),
+            on_step=lambda v, r, t: on_value and t and on_value(v, r, r.iterations))
 
 
 def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
@@ -165,8 +226,8 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             results.write_fields(f"fields{suffix}.bp", disc)
         if sw.parameter:
             results.write_rows("sweep.csv", solver.rows)
-        results.write_json("summary.json", summary(converged=not sw.parameter or
-                                                   k == len(sw.values) - 1))
+        # Until the run ends, the summary says how far it got.
+        results.write_json("summary.json", summary(converged=False, in_progress=True))
         if sw.parameter:
             log.info("%s = %g: max deflection %.4g m, pressure drop %.4g Pa (%d Newton its)",
                      sw.parameter, value, obs["max_deflection"], obs["pressure_drop"], iterations)

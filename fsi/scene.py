@@ -224,6 +224,11 @@ class Scene:
                 )
             if not sw.values:
                 raise SceneError(f"scene key 'sweep.values' = {sw.values!r} must not be empty")
+            if sw.method == "arclength" and len(sw.values) < 2:
+                raise SceneError(
+                    f"scene key 'sweep.values' = {sw.values!r} needs a start and an end for "
+                    "arclength continuation"
+                )
             section, name = sw.parameter.split(".")
             probe = dataclasses.asdict(getattr(self, section))
             for v in sw.values:  # each value must be valid for the key it sets

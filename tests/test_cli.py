@@ -61,3 +61,19 @@ def test_failed_solve_reports_and_keeps_results(shared_tmp, capsys):
     assert summary["converged"] is False
     assert "maximum Newton iterations" in summary["reason"]
     assert summary["last_converged"] == 0.0
+
+
+def test_arclength_sweep_in_external_pressure(shared_tmp):
+    out = shared_tmp / "arclength"
+    assert run("microchannel_2d.toml", out, "sweep.parameter=load.external_pressure",
+               "sweep.values=[0, 8000]", "sweep.method=arclength") == 0
+    rows = list(csv.DictReader((out / "sweep.csv").open()))
+    values = [float(r["value"]) for r in rows]
+    deflections = [float(r["max_deflection"]) for r in rows]
+    assert values[0] == 0.0 and values[-1] == 8000.0 and len(values) > 3
+    assert values == sorted(values) and deflections == sorted(deflections)
+    # The end point equals a direct solve at 8 kPa.
+    direct = shared_tmp / "direct"
+    assert run("microchannel_2d.toml", direct) == 0
+    ref = json.loads((direct / "summary.json").read_text())["max_deflection"]
+    assert deflections[-1] == pytest.approx(ref, rel=1e-7)
