@@ -57,6 +57,7 @@ class Results:
     def write_text(self, name: str, text: str) -> None:
         if self.comm.rank == 0:
             atomic_write(self.dir / name, text)
+        self.comm.barrier()  # no rank returns before the file is there for everyone
 
     def write_json(self, name: str, data: dict) -> None:
         self.write_text(name, json.dumps(data, indent=2, sort_keys=False) + "\n")

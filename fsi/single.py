@@ -18,16 +18,21 @@ from fsi.spaces import boundary_condition, inlet_profile, measures, mixed_space,
 from geometry import Marker
 
 
-def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
-    result = restrict(domain.mesh, Marker.SOLID)
+def _taylor_hood_on(domain, part: Marker, scene):
+    """The part's submesh with a P2 vector / P1 scalar mixed space, its state and measures."""
+    result = restrict(domain.mesh, part)
     msh = result.mesh
-    c = coefficients
     W = mixed_space(msh, [p2_vector(msh), p1(msh)])
     state = fem.Function(W)
-    u, pi = ufl.split(state)
-    phi, r = ufl.split(ufl.TestFunction(W))
     dx, ds = measures(result, scene.solver.quadrature_degree)
-    n = ufl.FacetNormal(msh)
+    return result, W, state, ufl.TestFunction(W), dx, ds, ufl.FacetNormal(msh)
+
+
+def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
+    result, W, state, w, dx, ds, n = _taylor_hood_on(domain, Marker.SOLID, scene)
+    c = coefficients
+    u, pi = ufl.split(state)
+    phi, r = ufl.split(w)
     P = solid.incompressible_neo_hookean_piola(u, pi, c.G)
     R = solid.equilibrium(P, phi, dx, solid.Pairing(scene.wall.formulation))
     R += solid.incompressibility(u, r, dx)
@@ -41,16 +46,11 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
 
 
 def build_fluid(domain, coefficients, physics, scales, scene) -> Discretisation:
-    result = restrict(domain.mesh, Marker.FLUID)
-    msh = result.mesh
+    result, W, state, w, dx, ds, n = _taylor_hood_on(domain, Marker.FLUID, scene)
     c = coefficients
-    W = mixed_space(msh, [p2_vector(msh), p1(msh)])
-    state = fem.Function(W)
     v, p = ufl.split(state)
-    psi, q = ufl.split(ufl.TestFunction(W))
-    dx, ds = measures(result, scene.solver.quadrature_degree)
-    u = fem.Constant(msh, np.zeros(msh.geometry.dim))  # the mesh does not move
-    n = ufl.FacetNormal(msh)
+    psi, q = ufl.split(w)
+    u = fem.Constant(result.mesh, np.zeros(result.mesh.geometry.dim))  # the mesh does not move
     R = fluid.viscous_momentum(v, p, psi, u, c.eta, dx)
     if physics.convection:
         R += fluid.convection(v, psi, u, c.rho, dx)
