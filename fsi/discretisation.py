@@ -8,11 +8,12 @@ from typing import Callable, Optional
 import numpy as np
 import ufl
 from dolfinx import fem
+from mpi4py import MPI
 
 from fsi.channel import ChannelDomain
 from fsi.parameters import Coefficients
 from fsi.physics import Physics, Scales
-from geometry import Marker, MeshResult
+from geometry import MeshResult
 
 
 @dataclass
@@ -44,7 +45,6 @@ class Discretisation:
         cmap = msh.topology.index_map(msh.topology.dim)
         cells = np.arange(cmap.size_local, dtype=np.int32)
         comm = msh.comm
-        from mpi4py import MPI
 
         def min_det() -> float:
             local = expr.eval(msh, cells).min() if len(cells) else np.inf
@@ -63,8 +63,3 @@ def build(domain: ChannelDomain, coefficients: Coefficients, physics: Physics, s
     if physics.solid:
         return single.build_solid(domain, coefficients, physics, scales, scene)
     return single.build_fluid(domain, coefficients, physics, scales, scene)
-
-
-# Markers a part of the channel keeps when the other part is not solved.
-FLUID_PART = Marker.FLUID
-SOLID_PART = Marker.SOLID

@@ -235,7 +235,6 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     try:
         solve_scene(solver, on_value)
     except ContinuationError as err:
-        totals["iterations"] += 0
         results.write_json("summary.json", summary(
             converged=False, reason=err.report.message, last_converged=err.last_value,
             message=str(err)))

@@ -118,7 +118,6 @@ class NonlinearProblem:
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(petsc_options_prefix)
         opts = PETSc.Options()
-        self._prefix = petsc_options_prefix
         self._options = {**DEFAULT_OPTIONS, **(petsc_options or {})}
         for key, value in self._options.items():
             opts[f"{petsc_options_prefix}{key}"] = value
