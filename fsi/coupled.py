@@ -47,13 +47,16 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     dx, ds = measures(result, scene.solver.quadrature_degree)
     dxF, dxS = dx(Marker.FLUID), dx(Marker.SOLID)
 
-    # Fluid.
-    R = fluid.viscous_momentum(v, p, psi, u, c.eta, dxF)
+    # Fluid. Its pressure unknown is in units of the viscous stress (eta_hat in stress units),
+    # and continuity is weighted alike, so the Stokes block keeps its balance however small
+    # the viscous stress is next to the solid's G (eta = 0.001 Pa s gives eta_hat ~ 1e-8).
+    p_unit = float(c.eta.value)
+    R = fluid.viscous_momentum(v, p_unit * p, psi, u, c.eta, dxF)
     if physics.convection:
         R += fluid.convection(v, psi, u, c.rho, dxF)
-    R += fluid.continuity(v, q, u, dxF)
+    R += fluid.continuity(v, p_unit * q, u, dxF)
     n = ufl.FacetNormal(msh)
-    p_out = 12.0 * c.eta * c.inflow * domain.removed_downstream  # Poiseuille, H = 1
+    p_out = c.poiseuille_drop(domain.removed_downstream)
     R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
 
     # Mesh motion in the fluid.
@@ -86,7 +89,7 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
         bcs=bcs, coefficients=c,
         parts={"velocity": 0, "pressure": 1, "displacement": 2, "solid_pressure": 3},
-        displacement=u,
+        displacement=u, pressure_unit=p_unit,
     )
 
 

@@ -29,6 +29,8 @@ class Discretisation:
     # Named parts of `state` (index into the mixed space), absent ones are None.
     parts: dict[str, Optional[int]] = field(default_factory=dict)
     displacement: Optional[ufl.core.expr.Expr] = None  # u as a UFL expression (or None)
+    pressure_unit: float = 1.0  # the fluid pressure unknown is in units of this (scaled) stress
+    compiled: dict = field(default_factory=dict)  # forms of the observables, compiled once
 
     def part(self, name: str) -> Optional[fem.Function]:
         i = self.parts.get(name)

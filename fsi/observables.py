@@ -53,8 +53,12 @@ def max_deflection(X: np.ndarray, d: np.ndarray) -> float:
     return best
 
 
-def _integral(form, comm) -> float:
-    return comm.allreduce(fem.assemble_scalar(fem.form(form)), op=MPI.SUM)
+def _integral(disc: Discretisation, name: str, build) -> float:
+    """A scalar form of the state, compiled on first use and reused for every sweep value."""
+    if name not in disc.compiled:
+        disc.compiled[name] = fem.form(build())
+    local = fem.assemble_scalar(disc.compiled[name])
+    return disc.mesh.mesh.comm.allreduce(local, op=MPI.SUM)
 
 
 def pressure_drop(disc: Discretisation) -> float:
@@ -63,12 +67,11 @@ def pressure_drop(disc: Discretisation) -> float:
     i = disc.parts.get("pressure")
     if i is None:
         return 0.0
-    comm = disc.mesh.mesh.comm
     ds = ufl.Measure("ds", domain=disc.mesh.mesh, subdomain_data=disc.mesh.facet_tags)
-    p = ufl.split(disc.state)[i]
-    mean_in = _integral(p * ds(Marker.INLET), comm) / _integral(1.0 * ds(Marker.INLET), comm)
-    c = disc.coefficients
-    removed = 12.0 * float(c.eta.value) * c.inflow_value() * disc.domain.removed_upstream
+    p = ufl.split(disc.state)[i] * disc.pressure_unit
+    mean_in = (_integral(disc, "inlet_p", lambda: p * ds(Marker.INLET))
+               / _integral(disc, "inlet_length", lambda: 1.0 * ds(Marker.INLET)))
+    removed = disc.coefficients.poiseuille_drop_value(disc.domain.removed_upstream)
     return (mean_in + removed) * disc.scales.stress
 
 
@@ -80,7 +83,8 @@ def flow_rate(disc: Discretisation) -> float:
     msh = disc.mesh.mesh
     ds = ufl.Measure("ds", domain=msh, subdomain_data=disc.mesh.facet_tags)
     v = ufl.split(disc.state)[i]
-    q = _integral(ufl.dot(v, ufl.FacetNormal(msh)) * ds(Marker.OUTLET), msh.comm)
+    q = _integral(disc, "outflux",
+                  lambda: ufl.dot(v, ufl.FacetNormal(msh)) * ds(Marker.OUTLET))
     return q * disc.scales.velocity * disc.scales.length
 
 

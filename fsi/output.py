@@ -113,7 +113,8 @@ _UNITS = {"velocity": "m/s", "pressure": "Pa", "displacement": "m", "solid_press
 def write_fields(path: Path, disc: Discretisation) -> None:
     msh = disc.mesh.mesh
     s = disc.scales
-    scale = {"velocity": s.velocity, "pressure": s.stress, "displacement": s.length,
+    scale = {"velocity": s.velocity, "pressure": s.stress * disc.pressure_unit,
+             "displacement": s.length,
              "solid_pressure": s.stress}
     V2 = fem.functionspace(msh, ("Lagrange", 2, (msh.geometry.dim,)))
     Q2 = fem.functionspace(msh, ("Lagrange", 2))

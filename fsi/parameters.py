@@ -61,3 +61,11 @@ class Coefficients:
 
     def inflow_value(self) -> float:
         return float(self.ramp.value) * float(self.U0.value)
+
+    def poiseuille_drop(self, length: float):
+        """Plane Poiseuille pressure drop over a (scaled) channel length, 12 eta U L / H^2 with
+        H = 1: what a rigid section that is not meshed contributes."""
+        return 12.0 * self.eta * self.inflow * length
+
+    def poiseuille_drop_value(self, length: float) -> float:
+        return 12.0 * float(self.eta.value) * self.inflow_value() * length

@@ -55,7 +55,7 @@ def build_fluid(domain, coefficients, physics, scales, scene) -> Discretisation:
     if physics.convection:
         R += fluid.convection(v, psi, u, c.rho, dx)
     R += fluid.continuity(v, q, u, dx)
-    p_out = 12.0 * c.eta * c.inflow * domain.removed_downstream
+    p_out = c.poiseuille_drop(domain.removed_downstream)
     R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
     Wv = W.sub(0)
     bcs = [
