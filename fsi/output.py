@@ -83,8 +83,11 @@ class Results:
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(6.4, 3.6))
-        for label, X, d in curves:
-            ax.plot(X * 1e3, d * 1e6, label=label)
+        colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(curves)))
+        many = len(curves) > 8  # label the ends only, so the legend stays readable
+        for k, ((label, X, d), colour) in enumerate(zip(curves, colours)):
+            shown = label if not many or k in (0, len(curves) - 1) else None
+            ax.plot(X * 1e3, d * 1e6, label=shown, color=colour)
         ax.set_xlabel("x [mm]")
         ax.set_ylabel("deflection into the channel [µm]")
         ax.set_title(title)

@@ -130,7 +130,8 @@ def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, physics=None) -> Solver
 def solve_scene(solver: Solver, on_value=None) -> None:
     """Load from rest to the scene (or to the first sweep value), then sweep.
 
-    on_value(value, report) is called at the scene and at every sweep value.
+    on_value(value, report, newton_iterations) is called at the scene and at every sweep
+    value (at every step for arclength); value is None for a single solve.
     """
     scene, c = solver.scene, solver.disc.coefficients
     sw = scene.sweep

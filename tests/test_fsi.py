@@ -93,3 +93,16 @@ def test_one_and_two_ranks_agree(shared_tmp):
         results[n] = json.loads((out / "summary.json").read_text())
     for key in ("max_deflection", "pressure_drop", "flow_rate"):
         assert results[2][key] == pytest.approx(results[1][key], rel=1e-8), key
+
+
+def test_default_demo_mesh_is_within_0_2_percent():
+    """The demo mesh against one uniform refinement. With an observed order p >= 1 (the rate
+    test measures about 1.6), the error of the coarser mesh is at most
+    |d1 - d0| 2^p / (2^p - 1) <= 2 |d1 - d0|. (Three levels, with Richardson extrapolation,
+    are in the README: 0.020 %.)"""
+    from fsi import scene as scenes
+
+    demo = scenes.load(ROOT / "demos" / "microchannel_2d.toml")
+    d0, d1 = (observables(solve(demo.with_value("mesh.refinement", k)).disc)["max_deflection"]
+              for k in (0, 1))
+    assert 2 * abs(d1 - d0) / d1 < 2e-3
