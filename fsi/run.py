@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from mpi4py import MPI
@@ -26,7 +26,7 @@ from fsi.observables import max_deflection, membrane_profile, observables
 from fsi.output import Results, scene_toml
 from fsi.parameters import Coefficients
 from fsi.physics import choose_physics, choose_scales
-from fsi.scene import Scene
+from fsi.scene import CONTINUABLE, Scene, apply_overrides, sweep_value
 from fsi.snes import NonlinearProblem, SolveReport
 
 log = logging.getLogger(__name__)
@@ -99,7 +99,6 @@ class Solver:
     disc: discretisation.Discretisation
     problem: NonlinearProblem
     build_time: float
-    rows: list[dict] = field(default_factory=list)
 
     @property
     def dofs(self) -> int:
@@ -185,48 +184,55 @@ def _arclength_sweep(solver: Solver, on_value) -> None:
 
 def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         write_fields: bool = True) -> dict:
-    """Solve the scene and write its results to out_dir; returns the summary."""
+    """Solve the scene and write its results to out_dir; returns the summary.
+
+    A sweep of a continuable key (`fsi.scene.CONTINUABLE`) is one continuation; a sweep of any
+    other numeric key (a length, a mesh setting) rebuilds mesh and forms for every value and
+    solves each from rest.
+    """
     t_start = time.perf_counter()
     results = Results(out_dir, comm)
     results.write_text("scene.toml", scene_toml(scene.to_dict()))
-    solver = build(scene, comm)
-    disc = solver.disc
     sw = scene.sweep
+    rebuild = bool(sw.parameter) and sw.parameter not in CONTINUABLE
+    solvers = [build(_one_value(scene, sw.values[0]) if rebuild else scene, comm)]
+    rows: list[dict] = []
     profiles = []
-    totals = {"iterations": 0}
+    totals = {"iterations": 0, "build": solvers[0].build_time, "assembly": 0.0}
 
     def summary(converged: bool, **extra) -> dict:
-        last = solver.rows[-1] if solver.rows else {}
+        last = rows[-1] if rows else {}
+        solver = solvers[-1]
         return {
             **{k: last.get(k) for k in ("max_deflection", "min_gap", "pressure_drop",
                                         "flow_rate")},
             "newton_iterations": totals["iterations"],
             "dofs": solver.dofs,
             "wall_time_s": time.perf_counter() - t_start,
-            "build_time_s": solver.build_time,
-            "assembly_time_s": solver.problem.assembly_time,
+            "build_time_s": totals["build"],
+            "assembly_time_s": totals["assembly"] + solver.problem.assembly_time,
             "converged": converged,
-            "physics": disc.physics.label,
+            "physics": solver.disc.physics.label,
             "mpi_ranks": comm.size,
             "sweep_parameter": sw.parameter or None,
-            "sweep": solver.rows if sw.parameter else None,
+            "sweep": rows if sw.parameter else None,
             **extra,
         }
 
     def on_value(value, report, iterations):
+        disc = solvers[-1].disc
         totals["iterations"] += iterations
         obs = observables(disc)
         X, d = membrane_profile(disc)
-        k = len(solver.rows)
-        row = {"value": value, **obs, "newton_iterations": iterations}
-        solver.rows.append(row)
+        k = len(rows)
+        rows.append({"value": value, **obs, "newton_iterations": iterations})
         suffix = f"_{k:03d}" if sw.parameter else ""
         results.write_profile(f"profile{suffix}.csv", X, d)
         profiles.append((f"{sw.parameter} = {value:g}" if sw.parameter else "", X, d))
         if write_fields:
             results.write_fields(f"fields{suffix}.bp", disc)
         if sw.parameter:
-            results.write_rows("sweep.csv", solver.rows)
+            results.write_rows("sweep.csv", rows)
         # Until the run ends, the summary says how far it got.
         results.write_json("summary.json", summary(converged=False, in_progress=True))
         if sw.parameter:
@@ -234,7 +240,16 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                      sw.parameter, value, obs["max_deflection"], obs["pressure_drop"], iterations)
 
     try:
-        solve_scene(solver, on_value)
+        if rebuild:
+            for k, value in enumerate(sw.values):
+                if k > 0:
+                    totals["assembly"] += solvers[-1].problem.assembly_time
+                    solvers[-1].problem.destroy()
+                    solvers.append(build(_one_value(scene, value), comm))
+                    totals["build"] += solvers[-1].build_time
+                solve_scene(solvers[-1], lambda _v, r, its, value=value: on_value(value, r, its))
+        else:
+            solve_scene(solvers[0], on_value)
     except ContinuationError as err:
         results.write_json("summary.json", summary(
             converged=False, reason=err.report.message, last_converged=err.last_value,
@@ -245,6 +260,13 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     final = summary(converged=True)
     results.write_json("summary.json", final)
     return final
+
+
+def _one_value(scene: Scene, value: float) -> Scene:
+    """The scene at one value of its (non-continuable) sweep key, as a single solve."""
+    key = scene.sweep.parameter
+    return apply_overrides(scene, {key: sweep_value(key, value), "sweep.parameter": "",
+                                   "sweep.values": [], "sweep.method": "natural"})
 
 
 def _plot(results: Results, profiles, parameter: str) -> None:

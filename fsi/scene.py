@@ -217,10 +217,15 @@ class Scene:
     def __post_init__(self):
         sw = self.sweep
         if sw.parameter:
-            if sw.parameter not in CONTINUABLE:
+            if sw.parameter not in numeric_keys():
                 raise SceneError(
-                    f"scene key 'sweep.parameter' = {sw.parameter!r} must be one of "
-                    f"{', '.join(CONTINUABLE)}"
+                    f"scene key 'sweep.parameter' = {sw.parameter!r} must be a numeric scene "
+                    "key (fsi scene-keys lists them)"
+                )
+            if sw.method == "arclength" and sw.parameter not in CONTINUABLE:
+                raise SceneError(
+                    f"scene key 'sweep.method' = 'arclength' needs a continuable sweep key "
+                    f"({', '.join(CONTINUABLE)}), not {sw.parameter!r}"
                 )
             if not sw.values:
                 raise SceneError(f"scene key 'sweep.values' = {sw.values!r} must not be empty")
@@ -232,7 +237,7 @@ class Scene:
             section, name = sw.parameter.split(".")
             probe = dataclasses.asdict(getattr(self, section))
             for v in sw.values:  # each value must be valid for the key it sets
-                SECTIONS[section](**{**probe, name: v})
+                SECTIONS[section](**{**probe, name: sweep_value(sw.parameter, v)})
         elif sw.values:
             raise SceneError(
                 f"scene key 'sweep.values' = {sw.values!r} given without 'sweep.parameter'"
@@ -247,6 +252,21 @@ class Scene:
 
     def to_dict(self) -> dict:
         return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+
+
+def numeric_keys() -> list[str]:
+    """Keys that a sweep can take: every float or integer field outside the sweep itself."""
+    return [f"{section}.{f.name}" for section, cls in SECTIONS.items() if section != "sweep"
+            for f in dataclasses.fields(cls) if f.type in ("float", "int")]
+
+
+def sweep_value(key: str, value: float):
+    """Sweep values are numbers; an integer key takes those that are whole."""
+    section, name = split_key(key)
+    f = next(f for f in dataclasses.fields(SECTIONS[section]) if f.name == name)
+    if f.type == "int" and isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
 
 
 def split_key(key: str) -> tuple[str, str]:

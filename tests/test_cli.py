@@ -77,3 +77,20 @@ def test_arclength_sweep_in_external_pressure(shared_tmp):
     assert run("microchannel_2d.toml", direct) == 0
     ref = json.loads((direct / "summary.json").read_text())["max_deflection"]
     assert deflections[-1] == pytest.approx(ref, rel=1e-7)
+
+
+def test_sweep_of_a_geometry_key_rebuilds_per_value(shared_tmp):
+    """A geometry key cannot be continued: each value gets its own mesh and a solve from
+    rest. A thicker membrane deflects less."""
+    out = shared_tmp / "thickness"
+    assert run("microchannel_2d.toml", out, "fluid.inlet_velocity=0",
+               "sweep.parameter=geometry.t", "sweep.values=[50e-6, 70e-6]") == 0
+    rows = list(csv.DictReader((out / "sweep.csv").open()))
+    assert [float(r["value"]) for r in rows] == [50e-6, 70e-6]
+    thin, thick = (float(r["max_deflection"]) for r in rows)
+    assert thick < thin
+    # Each value equals a single solve of that scene.
+    single = shared_tmp / "t70"
+    assert run("microchannel_2d.toml", single, "fluid.inlet_velocity=0", "geometry.t=70e-6") == 0
+    ref = json.loads((single / "summary.json").read_text())["max_deflection"]
+    assert thick == pytest.approx(ref, rel=1e-12)
