@@ -1,5 +1,5 @@
 """The `fsi` command line: `fsi run SCENE.toml [--set key=value ...] [--out DIR]`,
-`fsi scene-keys`. Bad input ends with one line naming the key and value, exit code 2; a solve
+`fsi plot DIR`, `fsi scene-keys`. Bad input ends with one line naming the key and value, exit code 2; a solve
 that fails says why, keeps what it computed, and exits with 1."""
 
 from __future__ import annotations
@@ -38,6 +38,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--no-fields", action="store_true", help="do not write VTX field files")
     r.add_argument("--quiet", action="store_true", help="only warnings and errors")
     sub.add_parser("scene-keys", help="list every scene key with unit, default and meaning")
+    pl = sub.add_parser("plot", help="redraw a results folder's pictures without solving")
+    pl.add_argument("folder", type=Path, help="a folder written by `fsi run`")
     return p
 
 
@@ -46,6 +48,17 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "scene-keys":
         for key, unit, default, doc in scenes.describe_keys():
             print(f"{key:28s} [{unit}] default {default!r}: {doc}")
+        return 0
+    if args.command == "plot":
+        if not (args.folder / "summary.json").exists():
+            print(f"fsi: error: '{args.folder}' is not a results folder (no summary.json)",
+                  file=sys.stderr)
+            return 2
+        from fsi.plots import plot_results
+
+        if MPI.COMM_WORLD.rank == 0:
+            for path in plot_results(args.folder):
+                print(path)
         return 0
     _logging(args.quiet)
     log = logging.getLogger("fsi")

@@ -93,6 +93,8 @@ def natural(
                 next_value = value + step
             is_target = next_value == target
             value = next_value
+            log.debug("%s = %.6g: %d Newton iterations, residual %.2e", name, value,
+                      report.iterations, report.final_residual)
             history = (history + [(value, system.get_state())])[-2:]
             if on_step is not None:
                 on_step(value, report, is_target)
@@ -121,6 +123,9 @@ def _predict(system: System, history, value: float) -> None:
     x.axpy(-f, x0)
     system.set_state(x)
     x.destroy()
+    valid = getattr(system, "state_is_valid", None)
+    if valid is not None and not valid():  # the extrapolation inverted an element
+        system.set_state(x1)
 
 
 def solve_or_raise(system: System, where: str) -> SolveReport:

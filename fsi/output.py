@@ -73,34 +73,6 @@ class Results:
         lines = [",".join(keys)] + [",".join(_csv(r[k]) for k in keys) for r in rows]
         self.write_text(name, "\n".join(lines) + "\n")
 
-    def plot_profiles(self, name: str, curves: list[tuple[str, np.ndarray, np.ndarray]],
-                      title: str) -> None:
-        if self.comm.rank != 0 or not any(len(x) for _, x, _ in curves):
-            return
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(6.4, 3.6))
-        colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(curves)))
-        many = len(curves) > 8  # label the ends only, so the legend stays readable
-        for k, ((label, X, d), colour) in enumerate(zip(curves, colours)):
-            shown = label if not many or k in (0, len(curves) - 1) else None
-            ax.plot(X * 1e3, d * 1e6, label=shown, color=colour)
-        ax.set_xlabel("x [mm]")
-        ax.set_ylabel("deflection into the channel [µm]")
-        ax.set_title(title)
-        ax.invert_yaxis()
-        ax.grid(alpha=0.3)
-        if len(curves) > 1:
-            ax.legend(fontsize=8)
-        fig.tight_layout()
-        tmp = self.dir / f".{name}.tmp.png"
-        fig.savefig(tmp, dpi=150)
-        plt.close(fig)
-        os.replace(tmp, self.dir / name)
-
     def write_fields(self, name: str, disc: Discretisation) -> None:
         """Velocity, pressures and displacement (SI, units in the names) on the deformed mesh."""
         write_fields(self.dir / name, disc)

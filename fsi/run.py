@@ -22,8 +22,9 @@ from fsi.continuation import (
     arclength,
     natural,
 )
-from fsi.observables import max_deflection, membrane_profile, observables
+from fsi.observables import membrane_profile, observables
 from fsi.output import Results, scene_toml
+from fsi.plots import plot_results
 from fsi.parameters import Coefficients
 from fsi.physics import choose_physics, choose_scales
 from fsi.scene import CONTINUABLE, Scene, apply_overrides, sweep_value
@@ -58,6 +59,11 @@ class ParameterSystem:
 
     def set_state(self, x) -> None:
         self.problem.set_state(x)
+
+    def state_is_valid(self) -> bool:
+        """No inverted element in the current state (always true for a mesh that is fixed)."""
+        min_det = self.problem.min_jacobian
+        return min_det is None or min_det() > 0.0
 
 
 class ScaledParameterSystem(ParameterSystem):
@@ -197,7 +203,6 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     rebuild = bool(sw.parameter) and sw.parameter not in CONTINUABLE
     solvers = [build(_one_value(scene, sw.values[0]) if rebuild else scene, comm)]
     rows: list[dict] = []
-    profiles = []
     totals = {"iterations": 0, "build": solvers[0].build_time, "assembly": 0.0}
 
     def summary(converged: bool, **extra) -> dict:
@@ -228,16 +233,18 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         rows.append({"value": value, **obs, "newton_iterations": iterations})
         suffix = f"_{k:03d}" if sw.parameter else ""
         results.write_profile(f"profile{suffix}.csv", X, d)
-        profiles.append((f"{sw.parameter} = {value:g}" if sw.parameter else "", X, d))
         if write_fields:
             results.write_fields(f"fields{suffix}.bp", disc)
         if sw.parameter:
             results.write_rows("sweep.csv", rows)
         # Until the run ends, the summary says how far it got.
         results.write_json("summary.json", summary(converged=False, in_progress=True))
-        if sw.parameter:
-            log.info("%s = %g: max deflection %.4g m, pressure drop %.4g Pa (%d Newton its)",
-                     sw.parameter, value, obs["max_deflection"], obs["pressure_drop"], iterations)
+        residual = report.final_residual if report is not None else float("nan")
+        where = (f"[{k + 1}/{len(sw.values) if sw.method == 'natural' else '~'}] "
+                 f"{sw.parameter} = {value:g}: " if sw.parameter else "")
+        log.info("%smax deflection %.4g m, pressure drop %.4g Pa; %d Newton its, residual "
+                 "%.1e, %.1f s", where, obs["max_deflection"], obs["pressure_drop"], iterations,
+                 residual, time.perf_counter() - t_start)
 
     try:
         if rebuild:
@@ -256,7 +263,8 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             message=str(err)))
         raise RunFailed(str(err)) from err
     finally:
-        _plot(results, profiles, sw.parameter)
+        if comm.rank == 0:
+            plot_results(results.dir)
     final = summary(converged=True)
     results.write_json("summary.json", final)
     return final
@@ -267,14 +275,3 @@ def _one_value(scene: Scene, value: float) -> Scene:
     key = scene.sweep.parameter
     return apply_overrides(scene, {key: sweep_value(key, value), "sweep.parameter": "",
                                    "sweep.values": [], "sweep.method": "natural"})
-
-
-def _plot(results: Results, profiles, parameter: str) -> None:
-    if not profiles:
-        return
-    if parameter:
-        results.plot_profiles("profiles.png", profiles, f"membrane profiles, {parameter} sweep")
-    label, X, d = profiles[-1]
-    dmax = max_deflection(X, d)
-    results.plot_profiles("profile.png", [(label, X, d)],
-                          f"membrane profile (max deflection {dmax * 1e6:.2f} µm)")

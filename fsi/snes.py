@@ -110,7 +110,7 @@ class NonlinearProblem:
         self.b = fem_petsc.create_vector(self.L)
         self.A = fem_petsc.create_matrix(self.a)
         self.x = self.b.duplicate()
-        self._min_jacobian = min_jacobian
+        self.min_jacobian = min_jacobian
         self.assembly_time = 0.0
         self.step_cuts = 0
 
@@ -170,7 +170,7 @@ class NonlinearProblem:
             x.copy(trial)
             trial.axpy(-1.0, y)
             self._to_u(trial)
-            if self._min_jacobian() > 0.0:
+            if self.min_jacobian() > 0.0:
                 break
             y.scale(0.5)
             self.step_cuts += 1

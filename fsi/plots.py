@@ -1,0 +1,105 @@
+"""Pictures drawn from a results folder's files alone, so `fsi plot DIR` redraws them without
+solving again: profile.png (the last profile), profiles.png (a sweep's overlay) and sweep.png
+(max deflection and pressure drop against the swept value). Serial: call on one rank."""
+
+from __future__ import annotations
+
+import csv
+import os
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> None:
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=150)
+    os.replace(tmp, path)
+
+
+def read_profile(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return data[:, 0], data[:, 1]
+
+
+def read_rows(path: Path) -> list[dict]:
+    with path.open() as f:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def profile_axes(ax, curves) -> None:
+    plt = _pyplot()
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(curves), 1)))
+    many = len(curves) > 8  # label the ends only, so the legend stays readable
+    for k, ((label, X, d), colour) in enumerate(zip(curves, colours)):
+        shown = label if not many or k in (0, len(curves) - 1) else None
+        ax.plot(X * 1e3, d * 1e6, label=shown, color=colour)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("deflection into the channel [µm]")
+    ax.invert_yaxis()
+    ax.grid(alpha=0.3)
+    if len(curves) > 1:
+        ax.legend(fontsize=8)
+
+
+def plot_results(folder: Path) -> list[Path]:
+    """Draw every picture the folder's files allow; returns the files written."""
+    folder = Path(folder)
+    plt = _pyplot()
+    written = []
+    scene = tomllib.loads((folder / "scene.toml").read_text()) if (
+        folder / "scene.toml").exists() else {}
+    key = scene.get("sweep", {}).get("parameter", "")
+    rows = read_rows(folder / "sweep.csv") if (folder / "sweep.csv").exists() else []
+    names = sorted(folder.glob("profile_*.csv")) or sorted(folder.glob("profile.csv"))
+    curves = []
+    for k, path in enumerate(names):
+        X, d = read_profile(path)
+        label = f"{key} = {rows[k]['value']:g}" if key and k < len(rows) else ""
+        curves.append((label, X, d))
+    if not curves or not len(curves[-1][1]):
+        return written
+    label, X, d = curves[-1]
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    profile_axes(ax, [curves[-1]])
+    from fsi.observables import max_deflection
+
+    ax.set_title(f"membrane profile {label} (max deflection {max_deflection(X, d) * 1e6:.2f} µm)",
+                 fontsize=9)
+    fig.tight_layout()
+    _save(fig, folder / "profile.png")
+    plt.close(fig)
+    written.append(folder / "profile.png")
+    if len(curves) > 1:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+        profile_axes(ax, curves)
+        ax.set_title(f"membrane profiles, {key} sweep", fontsize=9)
+        fig.tight_layout()
+        _save(fig, folder / "profiles.png")
+        plt.close(fig)
+        written.append(folder / "profiles.png")
+    if len(rows) > 1:
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.0, 3.4))
+        v = [r["value"] for r in rows]
+        a1.plot(v, [r["max_deflection"] * 1e6 for r in rows], "o-")
+        a1.set_ylabel("max deflection [µm]")
+        a2.plot(v, [r["pressure_drop"] for r in rows], "o-")
+        a2.set_ylabel("pressure drop [Pa]")
+        for a in (a1, a2):
+            a.set_xlabel(key)
+            a.grid(alpha=0.3)
+        fig.tight_layout()
+        _save(fig, folder / "sweep.png")
+        plt.close(fig)
+        written.append(folder / "sweep.png")
+    return written
