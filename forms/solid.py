@@ -54,3 +54,18 @@ def incompressibility(u, r, dx):
 def steady_kinematics(v, phi, dx):
     """int v . phi dX: the solid is at rest in a steady state, v = 0."""
     return ufl.inner(v, phi) * dx
+
+
+def incompressible_neo_hookean_cauchy(u, pi, G):
+    """In-plane Cauchy stress sigma = -pi I + G (B - I)/J (J = 1 at the solution)."""
+    F = deformation_gradient(u)
+    B = F * F.T
+    return -pi * ufl.Identity(len(u)) + G * (B - ufl.Identity(len(u))) / ufl.det(F)
+
+
+def von_mises_plane_strain(sigma, sigma_zz):
+    """sqrt(3/2 s:s) of the 3D stress whose in-plane part is sigma and out-of-plane sigma_zz."""
+    trace = ufl.tr(sigma) + sigma_zz
+    s = sigma - trace / 3 * ufl.Identity(2)
+    szz = sigma_zz - trace / 3
+    return ufl.sqrt(1.5 * (ufl.inner(s, s) + szz**2))

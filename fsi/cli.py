@@ -36,6 +36,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", type=Path, default=None,
                    help="output folder (default: results/<scene name>)")
     r.add_argument("--no-fields", action="store_true", help="do not write VTX field files")
+    r.add_argument("--render", action="store_true",
+                   help="also write pyvista pictures of the deformed mesh (pressure, von Mises)")
     r.add_argument("--quiet", action="store_true", help="only warnings and errors")
     sub.add_parser("scene-keys", help="list every scene key with unit, default and meaning")
     pl = sub.add_parser("plot", help="redraw a results folder's pictures without solving")
@@ -72,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
 
     out = args.out or Path("results") / args.scene.stem
     try:
-        summary = run(scene, out, write_fields=not args.no_fields)
+        summary = run(scene, out, write_fields=not args.no_fields, render=args.render)
     except RunFailed as err:
         if MPI.COMM_WORLD.rank == 0:
             print(f"fsi: error: {err} (results so far in {out})", file=sys.stderr)

@@ -189,7 +189,7 @@ def _arclength_sweep(solver: Solver, on_value) -> None:
 
 
 def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
-        write_fields: bool = True) -> dict:
+        write_fields: bool = True, render: bool = False) -> dict:
     """Solve the scene and write its results to out_dir; returns the summary.
 
     A sweep of a continuable key (`fsi.scene.CONTINUABLE`) is one continuation; a sweep of any
@@ -267,6 +267,11 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             plot_results(results.dir)
     final = summary(converged=True)
     results.write_json("summary.json", final)
+    if render:
+        from fsi.render import render as render_pictures  # pyvista only when asked for
+
+        render_pictures(solvers[-1].disc, results.dir)
+        comm.barrier()
     return final
 
 

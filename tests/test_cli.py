@@ -3,6 +3,8 @@
 import csv
 import json
 
+import numpy as np
+
 import pytest
 
 from fsi import cli
@@ -94,3 +96,33 @@ def test_sweep_of_a_geometry_key_rebuilds_per_value(shared_tmp):
     assert run("microchannel_2d.toml", single, "fluid.inlet_velocity=0", "geometry.t=70e-6") == 0
     ref = json.loads((single / "summary.json").read_text())["max_deflection"]
     assert thick == pytest.approx(ref, rel=1e-12)
+
+
+def test_render_writes_coloured_pictures(shared_tmp):
+    out = shared_tmp / "render"
+    code = cli.main(["run", str(ROOT / "demos" / "microchannel_2d.toml"), "--out", str(out),
+                     "--quiet", "--no-fields", "--render",
+                     *[a for o in COARSE for a in ("--set", o)]])
+    assert code == 0
+    import matplotlib.image
+
+    for name in ("render_pressure.png", "render_von_mises_stress.png"):
+        image = matplotlib.image.imread(out / name)[..., :3]
+        # Not blank: a colour map spans many distinct colours.
+        assert len(np.unique((image * 255).astype(int).reshape(-1, 3), axis=0)) > 50, name
+
+
+def test_plot_redraws_from_files(shared_tmp, capsys):
+    out = shared_tmp / "replot"
+    assert run("fig9_profiles.toml", out, "sweep.values=[0, 6.6e-3]") == 0
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.rank == 0:
+        for name in ("profile.png", "profiles.png", "sweep.png"):
+            (out / name).unlink()
+    MPI.COMM_WORLD.barrier()
+    assert cli.main(["plot", str(out)]) == 0
+    if MPI.COMM_WORLD.rank == 0:
+        for name in ("profile.png", "profiles.png", "sweep.png"):
+            assert (out / name).stat().st_size > 0
+    assert cli.main(["plot", str(shared_tmp / "nothing-here")]) == 2
