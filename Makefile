@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi bench clean
+.PHONY: setup demo test test-serial test-mpi notebooks clean
 
 setup:
 	bash scripts/setup
@@ -20,6 +20,13 @@ test-serial: setup
 
 test-mpi: setup
 	$(ENV) mpirun -n 2 tests/mpi-pytest $(PYTEST)
+
+# Notebooks are generated from their one source, demos/notebook_*.py (outputs never stored).
+notebooks: setup
+	for f in demos/notebook_*.py; do \
+	    n=$$(basename $$f .py); \
+	    $(ENV) python -m jupytext --quiet --to ipynb --output notebooks/$${n#notebook_}.ipynb $$f; \
+	done
 
 clean:
 	rm -rf results .venv
