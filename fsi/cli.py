@@ -35,6 +35,8 @@ def _parser() -> argparse.ArgumentParser:
                    metavar="KEY=VALUE", help="override a scene key (repeatable)")
     r.add_argument("--out", type=Path, default=None,
                    help="output folder (default: results/<scene name>)")
+    r.add_argument("--resume", type=Path, default=None, metavar="DIR",
+                   help="continue the interrupted run of this scene in DIR (implies --out DIR)")
     r.add_argument("--no-fields", action="store_true", help="do not write VTX field files")
     r.add_argument("--render", action="store_true",
                    help="also write pyvista pictures of the deformed mesh (pressure, von Mises)")
@@ -72,9 +74,18 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from fsi.run import RunFailed, run  # dolfinx imports are slow: only when solving
 
-    out = args.out or Path("results") / args.scene.stem
+    if args.resume and args.out and args.out != args.resume:
+        print(f"fsi: error: --out '{args.out}' and --resume '{args.resume}' differ",
+              file=sys.stderr)
+        return 2
+    out = args.resume or args.out or Path("results") / args.scene.stem
     try:
-        summary = run(scene, out, write_fields=not args.no_fields, render=args.render)
+        summary = run(scene, out, write_fields=not args.no_fields, render=args.render,
+                      resume=args.resume is not None)
+    except scenes.SceneError as err:
+        if MPI.COMM_WORLD.rank == 0:
+            print(f"fsi: error: {err}", file=sys.stderr)
+        return 2
     except RunFailed as err:
         if MPI.COMM_WORLD.rank == 0:
             print(f"fsi: error: {err} (results so far in {out})", file=sys.stderr)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -114,8 +115,16 @@ def write_fields(path: Path, disc: Discretisation) -> None:
         values = u1.x.array.reshape(-1, gdim)
         msh.geometry.x[nodes, :gdim] += values[dofs]
     msh.geometry.x[:] *= s.length  # the solver's mesh is in units of H; ParaView gets metres
+    # Written beside its final name and renamed when complete: never a half-written folder.
+    tmp = path.with_name(f".{path.name}.tmp")
     try:
-        with io.VTXWriter(msh.comm, str(path), out, engine="BP4") as vtx:
+        with io.VTXWriter(msh.comm, str(tmp), out, engine="BP4") as vtx:
             vtx.write(0.0)
     finally:
         msh.geometry.x[:] = x0
+    msh.comm.barrier()
+    if msh.comm.rank == 0:
+        if path.exists():
+            shutil.rmtree(path)
+        os.replace(tmp, path)
+    msh.comm.barrier()

@@ -6,6 +6,7 @@ profile, summary.json), so a failure later in the sweep keeps what was computed.
 
 from __future__ import annotations
 
+import json
 import logging
 import time
 from dataclasses import dataclass
@@ -132,26 +133,32 @@ def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, physics=None) -> Solver
     return Solver(scene, disc, problem, time.perf_counter() - t0)
 
 
-def solve_scene(solver: Solver, on_value=None) -> None:
-    """Load from rest to the scene (or to the first sweep value), then sweep.
+def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None,
+                report_first: bool = True) -> None:
+    """Load from rest to the scene (or to the first of `values`, default the sweep's), then
+    sweep through the rest of them.
 
     on_value(value, report, newton_iterations) is called at the scene and at every sweep
-    value (at every step for arclength); value is None for a single solve.
+    value (at every step for arclength); value is None for a single solve. With
+    report_first=False the first value is solved but not reported (a resumed sweep).
     """
     scene, c = solver.scene, solver.disc.coefficients
     sw = scene.sweep
+    values = list(sw.values) if values is None else list(values)
     control = StepControl(initial_fraction=1.0 / scene.solver.load_steps,
                           max_retries=scene.solver.max_retries)
     if sw.parameter:
-        c.set(sw.parameter, sw.values[0])
+        c.set(sw.parameter, values[0])
     c.set("ramp", 0.0)
     solver.disc.state.x.array[:] = 0.0  # rest: no load, no flow, no deformation, pi = 0
     ramp = ParameterSystem(solver.problem, c, "ramp")
     reports = natural(ramp, 0.0, [1.0], control, name="load factor")
-    first = sw.values[0] if sw.parameter else None
-    if on_value:
-        on_value(first, reports[-1], ramp.iterations)
-    if sw.parameter and len(sw.values) > 1:
+    if on_value and report_first:
+        on_value(values[0] if sw.parameter else None, reports[-1], ramp.iterations)
+    if sw.parameter and len(values) > 1:
+        if sw.method == "arclength":
+            _arclength_sweep(solver, on_value, values[0], values[-1])
+            return
         system = ParameterSystem(solver.problem, c, sw.parameter)
 
         def at_target(value, report, is_target):
@@ -159,20 +166,16 @@ def solve_scene(solver: Solver, on_value=None) -> None:
                 on_value(value, report, system.iterations)
                 system.iterations = 0
 
-        if sw.method == "arclength":
-            _arclength_sweep(solver, on_value)
-            return
         sweep_control = StepControl(initial_fraction=1.0, max_retries=scene.solver.max_retries)
-        natural(system, sw.values[0], list(sw.values[1:]), sweep_control, at_target,
-                name=sw.parameter)
+        natural(system, values[0], values[1:], sweep_control, at_target, name=sw.parameter)
 
 
-def _arclength_sweep(solver: Solver, on_value) -> None:
-    """From the first to the last sweep value along the solution branch, through folds; every
-    step is recorded, and the last value is solved exactly."""
+def _arclength_sweep(solver: Solver, on_value, start: float, end: float) -> None:
+    """From start to end along the solution branch, through folds; every step is recorded,
+    and the end value is solved exactly."""
     sw = solver.scene.sweep
     system = ScaledParameterSystem(solver.problem, solver.disc.coefficients, sw.parameter,
-                                   sw.values[0], sw.values[-1])
+                                   start, end)
     control = ArclengthControl(step=0.1, max_step=0.25, min_step=1e-4,
                                tol=solver.scene.solver.atol * 10)
 
@@ -183,13 +186,13 @@ def _arclength_sweep(solver: Solver, on_value) -> None:
     arclength(system, 0.0, stop=lambda s, k: s >= 1.0, control=control, on_step=step,
               name=sw.parameter)
     natural(ParameterSystem(solver.problem, solver.disc.coefficients, sw.parameter),
-            system.value(system.current_parameter), [sw.values[-1]],
+            system.value(system.current_parameter), [end],
             StepControl(initial_fraction=1.0),
             on_step=lambda v, r, t: on_value and t and on_value(v, r, r.iterations))
 
 
 def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
-        write_fields: bool = True, render: bool = False) -> dict:
+        write_fields: bool = True, render: bool = False, resume: bool = False) -> dict:
     """Solve the scene and write its results to out_dir; returns the summary.
 
     A sweep of a continuable key (`fsi.scene.CONTINUABLE`) is one continuation; a sweep of any
@@ -197,12 +200,22 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     solves each from rest.
     """
     t_start = time.perf_counter()
+    sw = scene.sweep
+    rows = completed_rows(scene, Path(out_dir)) if resume else []
+    if resume and _finished(Path(out_dir)):
+        log.info("nothing to resume: the run in %s is complete", out_dir)
+        return json.loads((Path(out_dir) / "summary.json").read_text())
     results = Results(out_dir, comm)
     results.write_text("scene.toml", scene_toml(scene.to_dict()))
-    sw = scene.sweep
+    values = list(sw.values[len(rows):])
+    if rows and sw.method == "arclength":
+        values = [rows[-1]["value"], sw.values[-1]]
+    elif rows:
+        values = [rows[-1]["value"]] + values  # start again from the last converged value
     rebuild = bool(sw.parameter) and sw.parameter not in CONTINUABLE
-    solvers = [build(_one_value(scene, sw.values[0]) if rebuild else scene, comm)]
-    rows: list[dict] = []
+    if rebuild and rows:
+        values = values[1:]  # a rebuilt value is solved from rest: no restart point needed
+    solvers = [build(_one_value(scene, values[0]) if rebuild and values else scene, comm)]
     totals = {"iterations": 0, "build": solvers[0].build_time, "assembly": 0.0}
 
     def summary(converged: bool, **extra) -> dict:
@@ -247,16 +260,18 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                  residual, time.perf_counter() - t_start)
 
     try:
-        if rebuild:
-            for k, value in enumerate(sw.values):
+        if not sw.parameter:
+            solve_scene(solvers[0], on_value)
+        elif rebuild:
+            for k, value in enumerate(values):
                 if k > 0:
                     totals["assembly"] += solvers[-1].problem.assembly_time
                     solvers[-1].problem.destroy()
                     solvers.append(build(_one_value(scene, value), comm))
                     totals["build"] += solvers[-1].build_time
                 solve_scene(solvers[-1], lambda _v, r, its, value=value: on_value(value, r, its))
-        else:
-            solve_scene(solvers[0], on_value)
+        elif values:
+            solve_scene(solvers[0], on_value, values, report_first=not rows)
     except ContinuationError as err:
         results.write_json("summary.json", summary(
             converged=False, reason=err.report.message, last_converged=err.last_value,
@@ -273,6 +288,32 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         render_pictures(solvers[-1].disc, results.dir)
         comm.barrier()
     return final
+
+
+def completed_rows(scene: Scene, out_dir: Path) -> list[dict]:
+    """The sweep values an interrupted run of this scene finished (read from sweep.csv)."""
+    from fsi.plots import read_rows
+    from fsi.scene import SceneError, load
+
+    if not (out_dir / "scene.toml").exists():
+        raise SceneError(f"--resume '{out_dir}': no run to resume there (no scene.toml)")
+    if load(out_dir / "scene.toml") != scene:
+        raise SceneError(f"--resume '{out_dir}': the scene differs from the one run there")
+    if not scene.sweep.parameter or not (out_dir / "sweep.csv").exists():
+        return []
+    rows = read_rows(out_dir / "sweep.csv")
+    for row in rows:
+        row["newton_iterations"] = int(row["newton_iterations"])
+    if scene.sweep.method == "natural":
+        done = [r["value"] for r in rows]
+        if done != list(scene.sweep.values[: len(done)]):
+            raise SceneError(f"--resume '{out_dir}': sweep.csv does not match sweep.values")
+    return rows
+
+
+def _finished(out_dir: Path) -> bool:
+    path = out_dir / "summary.json"
+    return path.exists() and json.loads(path.read_text()).get("converged") is True
 
 
 def _one_value(scene: Scene, value: float) -> Scene:
