@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench clean
 
 setup:
 	bash scripts/setup
@@ -20,6 +20,11 @@ test-serial: setup
 
 test-mpi: setup
 	$(ENV) mpirun -n 2 tests/mpi-pytest $(PYTEST)
+
+# Work-precision benchmark (not a test): prints a table, writes results/bench/bench.json and
+# bench.png, and regenerates the table in docs/performance.md. About 10 minutes.
+bench: setup
+	$(ENV) python benchmarks/bench.py --out results/bench --docs docs/performance.md
 
 # Notebooks are generated from their one source, demos/notebook_*.py (outputs never stored).
 notebooks: setup

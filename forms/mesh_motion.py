@@ -25,3 +25,18 @@ def linear_elastic(u, phi, k, nu, dx):
     lam = 2 * nu / (1 - 2 * nu)
     sigma = 2 * eps + lam * ufl.tr(eps) * ufl.Identity(len(u))
     return k * ufl.inner(sigma, ufl.grad(phi)) * dx
+
+
+def hyperelastic(u, phi, k, nu, dx):
+    """int k P(u) : Grad phi dX with P from W = 1/2 (I1 - d - 2 ln J) + lam/2 (ln J)^2.
+
+    A compressible neo-Hookean pseudo-solid (unit shear modulus): its energy grows without
+    bound as J -> 0, so cells squeezed under a collapsing membrane resist inversion, where a
+    linear law lets them fold.
+    """
+    d = len(u)
+    F = ufl.variable(ufl.Identity(d) + ufl.grad(u))
+    J = ufl.det(F)
+    lam = 2 * nu / (1 - 2 * nu)
+    W = (ufl.tr(F.T * F) - d - 2 * ufl.ln(J)) / 2 + lam / 2 * ufl.ln(J) ** 2
+    return k * ufl.inner(ufl.diff(W, F), ufl.grad(phi)) * dx

@@ -33,6 +33,7 @@ from geometry import Marker
 # Being homogeneous in u, the extension is unchanged by a constant factor, so it is weighted
 # down until the kinematics dominate: the interface velocity it leaves is ~1e-9 (scaled).
 MESH_MOTION_WEIGHT = 1e-9
+MESH_POISSON_RATIO = 0.3  # of the pseudo-solid laws; volume changes cost more than shear
 
 
 def build(domain, coefficients, physics, scales, scene) -> Discretisation:
@@ -64,8 +65,11 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     k = MESH_MOTION_WEIGHT * area * mesh_motion.jacobian_stiffening(
         msh, area, scene.solver.stiffening
     )
-    if scene.solver.mesh_motion == "elastic":
-        R += mesh_motion.linear_elastic(u, phi, k, 0.3, dxF)
+    law = scene.solver.mesh_motion
+    if law == "hyperelastic":
+        R += mesh_motion.hyperelastic(u, phi, k, MESH_POISSON_RATIO, dxF)
+    elif law == "elastic":
+        R += mesh_motion.linear_elastic(u, phi, k, MESH_POISSON_RATIO, dxF)
     else:
         R += mesh_motion.laplace(u, phi, k, dxF)
 

@@ -142,11 +142,13 @@ class Load:
 @_section
 class Mesh:
     _name = "mesh"
-    membrane_cells: int = param(4, "-", "cells across the membrane thickness", _positive)
+    # The defaults give the paper scene's max deflection to 0.03 % in about 0.6 s (see
+    # docs/performance.md); the clamped corners, not the membrane's bulk, limit accuracy.
+    membrane_cells: int = param(2, "-", "cells across the membrane thickness", _positive)
     corner_factor: float = param(
-        4.0, "-", "membrane cell size / cell size at the membrane corners", _positive
+        8.0, "-", "membrane cell size / cell size at the membrane corners", _positive
     )
-    fluid_cells: int = param(4, "-", "cells across the channel height far from the membrane",
+    fluid_cells: int = param(2, "-", "cells across the channel height far from the membrane",
                              _positive)
     refinement: int = param(0, "-", "halve every cell size this many times", _non_negative)
     truncate: bool = param(
@@ -162,17 +164,22 @@ class Mesh:
 @_section
 class Solver:
     _name = "solver"
+    # Measured on the paper scene: 'hyperelastic' reaches pe = 50 kPa (gap 6.7 % of H) where
+    # 'laplace' fails near 22 kPa, and it is no slower (docs/performance.md).
     mesh_motion: str = param(
-        "laplace", "-", "fluid mesh extension: 'laplace' or 'elastic' (pseudo-solid)",
-        _one_of("laplace", "elastic"),
+        "hyperelastic", "-", "fluid mesh extension: 'laplace', 'elastic' (linear pseudo-solid) or "
+        "'hyperelastic' (neo-Hookean pseudo-solid, resists inversion near collapse)",
+        _one_of("laplace", "elastic", "hyperelastic"),
     )
-    stiffening: float = param(1.0, "-", "Jacobian-based stiffening exponent chi", _non_negative)
+    # With 'laplace', chi = 1 (small cells stiffer) squeezes the coarse cells under the
+    # membrane and fails near 15 kPa on the paper scene; chi = 0 reaches 22 kPa.
+    stiffening: float = param(0.0, "-", "Jacobian-based stiffening exponent chi", _non_negative)
     quadrature_degree: int = param(4, "-", "quadrature degree of every volume form", _positive)
     rtol: float = param(1e-9, "-", "Newton relative residual tolerance", _positive)
     atol: float = param(1e-10, "-", "Newton absolute residual tolerance (scaled units)",
                         _positive)
     max_iterations: int = param(25, "-", "Newton iterations per solve", _positive)
-    load_steps: int = param(2, "-", "initial number of load steps from rest to the scene",
+    load_steps: int = param(1, "-", "initial number of load steps from rest to the scene",
                             _positive)
     max_retries: int = param(8, "-", "step halvings after a failed Newton before giving up",
                              _non_negative)

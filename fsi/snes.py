@@ -112,6 +112,7 @@ class NonlinearProblem:
         self.x = self.b.duplicate()
         self.min_jacobian = min_jacobian
         self.assembly_time = 0.0
+        self.newton_time = 0.0  # inside SNES: assembly, linear solves, step checks
         self.step_cuts = 0
 
         comm = u.function_space.mesh.comm
@@ -182,7 +183,9 @@ class NonlinearProblem:
     def solve(self) -> SolveReport:
         """Newton from the current `u`; `u` holds the last iterate on return (check the report)."""
         self.u.x.petsc_vec.copy(self.x)
+        t0 = PETSc.Log.getTime()
         self.snes.solve(None, self.x)
+        self.newton_time += PETSc.Log.getTime() - t0
         reason = self.snes.getConvergedReason()
         name = _reason_name(reason)
         history, _ = self.snes.getConvergenceHistory()

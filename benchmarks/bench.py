@@ -1,0 +1,253 @@
+"""Work-precision benchmark of the paper's 2D microchannel (Fig. 9(d) scene).
+
+    scripts/fsi-env python benchmarks/bench.py [--out results/bench] [--docs docs/performance.md]
+    make bench
+
+For a set of meshes (and solver settings) it measures, each case in a fresh process: dofs,
+Newton iterations, assembly time, linear-solve time (Newton time less assembly), solve time,
+build time, the whole-case wall time, peak memory, and the error of max_deflection against the
+Richardson extrapolation of uniformly refined default meshes computed in the same invocation.
+Timings are medians of repeats (3; 1 for the two largest meshes) after an untimed warm-up solve
+of the same forms on a tiny mesh in the same process, so the JIT cache is warm. It also times a 20-value continuation
+sweep of pe from 0 to 16 kPa and whole `fsi run` commands. Writes bench.json, bench.png and,
+with --docs, the table in docs/performance.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = ROOT / "demos" / "microchannel_2d.toml"
+
+# (name, overrides): the meshes and settings compared; m/f/c = mesh.membrane_cells,
+# mesh.fluid_cells, mesh.corner_factor; 2 load steps except the default cases (1 step).
+FINE = {"mesh.membrane_cells": 4, "mesh.fluid_cells": 4, "mesh.corner_factor": 4.0,
+        "solver.load_steps": 2}
+TWO = {"solver.load_steps": 2}
+M = lambda m, f, c: {"mesh.membrane_cells": m, "mesh.fluid_cells": f,  # noqa: E731
+                     "mesh.corner_factor": c}
+CASES = [
+    ("m1 f1 c2", {**TWO, **M(1, 1, 2.0)}),
+    ("m2 f2 c2", {**TWO, **M(2, 2, 2.0)}),
+    ("m2 f2 c4", {**TWO, **M(2, 2, 4.0)}),
+    ("m2 f2 c8", {**TWO, **M(2, 2, 8.0)}),
+    ("m2 f2 c16", {**TWO, **M(2, 2, 16.0)}),
+    ("m2 f2 c8 q3", {**TWO, **M(2, 2, 8.0), "solver.quadrature_degree": 3}),
+    ("m2 f2 c8 full length", {**TWO, **M(2, 2, 8.0), "mesh.truncate": False}),
+    ("m3 f3 c8", {**TWO, **M(3, 3, 8.0)}),
+    ("m4 f4 c4 r0", FINE),
+    ("m4 f4 c4 r1", {**FINE, "mesh.refinement": 1}),
+    ("m4 f4 c4 r2", {**FINE, "mesh.refinement": 2}),
+    ("default (m2 f2 c8, 1 step)", {}),
+    ("default, Laplace mesh", {"solver.mesh_motion": "laplace"}),
+    ("default, Laplace mesh chi = 1", {"solver.mesh_motion": "laplace",
+                                       "solver.stiffening": 1.0}),
+]
+SINGLE_REPEAT = {"m4 f4 c4 r1", "m4 f4 c4 r2"}  # 25 s and 150 s a solve: timed once
+REFERENCE = ["m4 f4 c4 r0", "m4 f4 c4 r1", "m4 f4 c4 r2"]  # Richardson from these
+SMOKE_CASES = CASES[:2]
+
+
+def measure(overrides: dict, repeats: int) -> dict:
+    """One case, in this process: a warm-up solve, then `repeats` timed ones."""
+    from fsi import scene as scenes
+    from fsi.observables import observables
+    from fsi.run import build, solve_scene
+
+    scene = scenes.apply_overrides(scenes.load(SCENE), overrides)
+    # Warm-up: the same forms on a tiny mesh load the compiled kernels into this process.
+    warm = {**overrides, "mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.refinement": 0}
+    t0 = time.perf_counter()
+    solve_scene(build(scenes.apply_overrides(scene, warm)))
+    first = time.perf_counter() - t0
+    runs = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        solver = build(scene)
+        t1 = time.perf_counter()
+        iterations = []
+        solve_scene(solver, lambda v, r, its: iterations.append(its))
+        t2 = time.perf_counter()
+        p = solver.problem
+        runs.append({"build_s": t1 - t0, "solve_s": t2 - t1, "wall_s": t2 - t0,
+                     "assembly_s": p.assembly_time,
+                     "linear_s": p.newton_time - p.assembly_time,
+                     "newton_iterations": sum(iterations),
+                     "max_deflection": observables(solver.disc)["max_deflection"],
+                     "dofs": solver.dofs})
+        p.destroy()
+    timed = runs
+    med = {k: statistics.median(r[k] for r in timed)
+           for k in ("build_s", "solve_s", "wall_s", "assembly_s", "linear_s")}
+    return {**med, "warm_up_s": first, "repeats": repeats,
+            "newton_iterations": timed[-1]["newton_iterations"],
+            "max_deflection": timed[-1]["max_deflection"], "dofs": timed[-1]["dofs"],
+            "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
+
+
+def sweep_time(overrides: dict) -> dict:
+    """A 20-value continuation sweep of pe from 0 to 16 kPa (after a warm-up solve)."""
+    from fsi import scene as scenes
+    from fsi.run import build, solve_scene
+
+    values = [16e3 * k / 19 for k in range(20)]
+    sweep = {"sweep.parameter": "load.external_pressure", "sweep.values": values}
+    scene = scenes.apply_overrides(scenes.load(SCENE), {**overrides, **sweep})
+    solve_scene(build(scenes.apply_overrides(scenes.load(SCENE), overrides)))  # warm-up, untimed
+    t0 = time.perf_counter()
+    solver = build(scene)
+    count = []
+    solve_scene(solver, lambda v, r, its: count.append(its))
+    return {"values": len(count), "newton_iterations": sum(count),
+            "total_s": time.perf_counter() - t0}
+
+
+def _child(kind: str, overrides: dict, repeats: int) -> dict:
+    cmd = [sys.executable, __file__, "--child", kind, "--overrides", json.dumps(overrides),
+           "--repeats", str(repeats)]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def fsi_run_time(overrides: dict, out: Path) -> float:
+    """Wall time of the whole `fsi run` command (warm JIT cache: run once before)."""
+    cmd = ["fsi", "run", str(SCENE), "--quiet", "--no-fields", "--out", str(out)]
+    for k, v in overrides.items():
+        cmd += ["--set", f"{k}={json.dumps(v) if not isinstance(v, bool) else str(v).lower()}"]
+    subprocess.run(cmd, check=True)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True)
+    return time.perf_counter() - t0
+
+
+def main(out: str = "results/bench", docs: str | None = None, smoke: bool = False,
+         repeats: int = 3) -> dict:
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cases = SMOKE_CASES if smoke else CASES
+    rows = []
+    for name, overrides in cases:
+        r = _child("case", overrides, 1 if smoke or name in SINGLE_REPEAT else repeats)
+        rows.append({"case": name, "overrides": overrides, **r})
+        print(f"  {name:24s} {r['dofs']:7d} dofs  solve {r['solve_s']:6.2f} s", flush=True)
+    by_name = {r["case"]: r for r in rows}
+    if smoke:
+        reference = rows[-1]["max_deflection"]
+        ref_note = "finest case of the smoke run (not converged)"
+    else:
+        d0, d1, d2 = (by_name[n]["max_deflection"] for n in REFERENCE)
+        ratio = (d1 - d0) / (d2 - d1)
+        reference = d2 + (d2 - d1) / (ratio - 1)
+        ref_note = (f"Richardson extrapolation of {', '.join(REFERENCE)} "
+                    f"(observed order {math.log2(ratio):.2f})")
+    for r in rows:
+        r["error"] = abs(r["max_deflection"] - reference) / reference
+    result = {"machine": platform.node(), "python": platform.python_version(),
+              "reference_max_deflection": reference, "reference": ref_note,
+              "jit_cache": ("warm: each case first solves the same forms on a tiny mesh, untimed, "
+                            "in its own process"),
+              "cases": rows}
+    (out_dir / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
+    if not smoke:
+        fast = min((r for r in rows if r["error"] <= 1e-3), key=lambda r: r["solve_s"])
+        result["fastest_within_0.1%"] = fast["case"]
+        try:
+            result["sweep_20_values"] = _child("sweep", fast["overrides"], 1)
+        except subprocess.CalledProcessError as err:  # recorded, not hidden
+            result["sweep_20_values"] = {"failed": err.stderr.strip().splitlines()[-1]}
+        result["fsi_run_wall_s"] = fsi_run_time(fast["overrides"], out_dir / "fsi_run")
+        result["fsi_run_default_wall_s"] = fsi_run_time({}, out_dir / "fsi_run_default")
+        dofs = [r["dofs"] for r in rows if r["case"] in REFERENCE]
+        times = [r["solve_s"] for r in rows if r["case"] in REFERENCE]
+        result["cost_exponent"] = (math.log(times[-1] / times[0]) / math.log(dofs[-1] / dofs[0]))
+    (out_dir / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
+    _plot(result, out_dir / "bench.png")
+    _table(result)
+    if docs:
+        _docs(result, Path(docs))
+    return result
+
+
+def _table(result: dict) -> None:
+    print(f"{'case':24s} {'dofs':>7s} {'its':>4s} {'asm s':>6s} {'lin s':>6s} {'solve s':>7s} "
+          f"{'wall s':>6s} {'MB':>6s} {'error':>9s}")
+    for r in result["cases"]:
+        print(f"{r['case']:24s} {r['dofs']:7d} {r['newton_iterations']:4d} "
+              f"{r['assembly_s']:6.2f} {r['linear_s']:6.2f} {r['solve_s']:7.2f} "
+              f"{r['wall_s']:6.2f} {r['peak_memory_mb']:6.0f} {r['error']:9.2e}")
+
+
+def _plot(result: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for r in result["cases"]:
+        ax.loglog(r["solve_s"], max(r["error"], 1e-7), "o")
+        ax.annotate(r["case"], (r["solve_s"], max(r["error"], 1e-7)), fontsize=6)
+    ax.axhline(1e-3, color="k", ls=":", lw=0.8)
+    ax.axvline(1.0, color="k", ls=":", lw=0.8)
+    ax.set_xlabel("solve time (1 core) [s]")
+    ax.set_ylabel("relative error of max deflection")
+    ax.set_title("paper scene: work against precision", fontsize=9)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def _docs(result: dict, path: Path) -> None:
+    """Replace the generated part of docs/performance.md (between the markers)."""
+    lines = ["| case | dofs | Newton its | assembly s | linear s | solve s | build+solve s | "
+             "peak MB | error |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in result["cases"]:
+        lines.append(f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | "
+                     f"{r['assembly_s']:.2f} | {r['linear_s']:.2f} | {r['solve_s']:.2f} | "
+                     f"{r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} | {r['error']:.2e} |")
+    s = result.get("sweep_20_values", {})
+    lines += ["", f"Reference: {result['reference']}, "
+              f"{result['reference_max_deflection'] * 1e6:.5f} µm. {result['jit_cache']}."]
+    if s.get("failed"):
+        lines += ["", f"20-value pe sweep 0–16 kPa: **failed**: {s['failed']}"]
+    elif s:
+        lines += [
+            f"Fastest case within 0.1 %: **{result['fastest_within_0.1%']}**. "
+            f"20-value pe sweep 0–16 kPa on it: {s['total_s']:.2f} s, "
+            f"{s['newton_iterations']} Newton iterations. Whole `fsi run` (warm JIT cache): "
+            f"{result['fsi_run_wall_s']:.2f} s on it, {result['fsi_run_default_wall_s']:.2f} s "
+            f"on the default mesh. Cost exponent (solve time against dofs, direct solver, "
+            f"refinement series): {result['cost_exponent']:.2f}."]
+    begin, end = "<!-- bench:begin -->", "<!-- bench:end -->"
+    text = path.read_text() if path.exists() else f"{begin}\n{end}\n"
+    head, _, rest = text.partition(begin)
+    _, _, tail = rest.partition(end)
+    path.write_text(f"{head}{begin}\n" + "\n".join(lines) + f"\n{end}{tail}")
+
+
+if __name__ == "__main__":
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--out", default="results/bench")
+    p.add_argument("--docs", default=None)
+    p.add_argument("--smoke", action="store_true")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--child", choices=["case", "sweep"], help=argparse.SUPPRESS)
+    p.add_argument("--overrides", default="{}", help=argparse.SUPPRESS)
+    a = p.parse_args()
+    if a.child == "case":
+        print(json.dumps(measure(json.loads(a.overrides), a.repeats)))
+    elif a.child == "sweep":
+        print(json.dumps(sweep_time(json.loads(a.overrides))))
+    else:
+        main(a.out, a.docs, a.smoke, a.repeats)

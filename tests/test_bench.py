@@ -1,0 +1,32 @@
+"""The benchmark harness works (a smoke run on two coarse meshes); it checks no timings."""
+
+import json
+
+import pytest
+from mpi4py import MPI
+
+from conftest import ROOT
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
+def test_bench_smoke(tmp_path):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench", ROOT / "benchmarks" / "bench.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    docs = tmp_path / "performance.md"
+    docs.write_text("# Performance\n\n<!-- bench:begin -->\nold\n<!-- bench:end -->\ntail\n")
+    result = bench.main(out=str(tmp_path), docs=str(docs), smoke=True)
+    saved = json.loads((tmp_path / "bench.json").read_text())
+    assert saved["cases"] == result["cases"] and len(saved["cases"]) == 2
+    for row in saved["cases"]:
+        for key in ("dofs", "newton_iterations", "assembly_s", "linear_s", "solve_s", "wall_s",
+                    "peak_memory_mb", "error"):
+            assert key in row
+        assert row["peak_memory_mb"] > 0 and row["newton_iterations"] > 0
+    coarse, fine = saved["cases"]
+    assert coarse["error"] > 0 and fine["error"] == 0  # the smoke reference is the finer one
+    assert (tmp_path / "bench.png").stat().st_size > 0
+    text = docs.read_text()
+    assert "old" not in text and "| m1 f1 c2 |" in text and text.endswith("tail\n")
