@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench stress clean
 
 setup:
 	bash scripts/setup
@@ -22,9 +22,13 @@ test-mpi: setup
 	$(ENV) mpirun -n 2 tests/mpi-pytest $(PYTEST)
 
 # Work-precision benchmark (not a test): prints a table, writes results/bench/bench.json and
-# bench.png, and regenerates the table in docs/performance.md. About 10 minutes.
+# bench.png, and regenerates the table in docs/performance.md. About 4 minutes.
 bench: setup
 	$(ENV) python benchmarks/bench.py --out results/bench --docs docs/performance.md
+
+# Stress matrix (not a test): hard scenes, one row each; regenerates docs/robustness.md.
+stress: setup
+	$(ENV) python benchmarks/stress.py --out results/stress --docs docs/robustness.md
 
 # Notebooks are generated from their one source, demos/notebook_*.py (outputs never stored).
 notebooks: setup

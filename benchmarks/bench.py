@@ -30,26 +30,24 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "demos" / "microchannel_2d.toml"
 
 # (name, overrides): the meshes and settings compared; m/f/c = mesh.membrane_cells,
-# mesh.fluid_cells, mesh.corner_factor; 2 load steps except the default cases (1 step).
-FINE = {"mesh.membrane_cells": 4, "mesh.fluid_cells": 4, "mesh.corner_factor": 4.0,
-        "solver.load_steps": 2}
-TWO = {"solver.load_steps": 2}
+# mesh.fluid_cells, mesh.corner_factor; everything else as in the scene (one load step).
+FINE = {"mesh.membrane_cells": 4, "mesh.fluid_cells": 4, "mesh.corner_factor": 4.0}
 M = lambda m, f, c: {"mesh.membrane_cells": m, "mesh.fluid_cells": f,  # noqa: E731
                      "mesh.corner_factor": c}
 CASES = [
-    ("m1 f1 c2", {**TWO, **M(1, 1, 2.0)}),
-    ("m2 f2 c2", {**TWO, **M(2, 2, 2.0)}),
-    ("m2 f2 c4", {**TWO, **M(2, 2, 4.0)}),
-    ("m2 f2 c8", {**TWO, **M(2, 2, 8.0)}),
-    ("m2 f2 c16", {**TWO, **M(2, 2, 16.0)}),
-    ("m2 f2 c8 q3", {**TWO, **M(2, 2, 8.0), "solver.quadrature_degree": 3}),
-    ("m2 f2 c8 full length", {**TWO, **M(2, 2, 8.0), "mesh.truncate": False}),
-    ("m3 f3 c8", {**TWO, **M(3, 3, 8.0)}),
+    ("m1 f1 c2", {**M(1, 1, 2.0)}),
+    ("m2 f2 c2", {**M(2, 2, 2.0)}),
+    ("m2 f2 c4", {**M(2, 2, 4.0)}),
+    ("m2 f2 c8 (default)", {}),
+    ("m2 f2 c16", {**M(2, 2, 16.0)}),
+    ("m2 f2 c8 q3", {**M(2, 2, 8.0), "solver.quadrature_degree": 3}),
+    ("m2 f2 c8 full length", {**M(2, 2, 8.0), "mesh.truncate": False}),
+    ("m3 f3 c8", {**M(3, 3, 8.0)}),
     ("m4 f4 c4 r0", FINE),
     ("m4 f4 c4 r1", {**FINE, "mesh.refinement": 1}),
     ("m4 f4 c4 r2", {**FINE, "mesh.refinement": 2}),
-    ("default (m2 f2 c8, 1 step)", {}),
     ("default, Laplace mesh", {"solver.mesh_motion": "laplace"}),
+    ("default, linear-elastic mesh", {"solver.mesh_motion": "elastic"}),
     ("default, Laplace mesh chi = 1", {"solver.mesh_motion": "laplace",
                                        "solver.stiffening": 1.0}),
 ]

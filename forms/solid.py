@@ -1,8 +1,9 @@
 """Hyperelastic solids in the reference configuration, Lagrangian (Grad = d/dX).
 
-Stresses come from strain energies by differentiation. The incompressible neo-Hookean law is
-written as sigma = -pi I + G (B - I), i.e. P = G (F - F^-T) - pi J F^-T, so that pi = 0 at rest
-(the paper's pi* = pi + G).
+Stresses come from strain energies by differentiation. The neo-Hookean law is written as
+sigma = -pi I + G (B - I)/J, i.e. P = G (F - F^-T) - pi J F^-T, so that pi = 0 at rest (the
+paper's pi* = pi + G); pi is the Lagrange multiplier of J = 1, or for a compressible wall the
+pressure kappa (1 - J) kept as an unknown.
 """
 
 from __future__ import annotations
@@ -32,8 +33,9 @@ def neo_hookean_deviatoric_energy(F, G):
     return G / 2 * (ufl.tr(F.T * F) - d) - G * ufl.ln(ufl.det(F))
 
 
-def incompressible_neo_hookean_piola(u, pi, G):
-    """P = dW/dF - pi J F^-T with W the deviatoric neo-Hookean energy."""
+def neo_hookean_piola(u, pi, G):
+    """P = dW/dF - pi J F^-T with W the deviatoric neo-Hookean energy; pi is the pressure of
+    the volume constraint (incompressible, or kappa (1 - J) for a compressible wall)."""
     F = ufl.variable(deformation_gradient(u))
     P_elastic = ufl.diff(neo_hookean_deviatoric_energy(F, G), F)
     return P_elastic - pi * ufl.det(F) * ufl.inv(F).T
@@ -46,9 +48,16 @@ def equilibrium(P, psi, dx, pairing: Pairing = Pairing.NOMINAL):
     return ufl.inner(P, ufl.grad(psi)) * dx
 
 
-def incompressibility(u, r, dx):
-    """int (J - 1) r dX."""
-    return (ufl.det(deformation_gradient(u)) - 1) * r * dx
+def volume_constraint(u, pi, r, dx, compliance=None):
+    """int (J - 1 + pi / kappa) r dX: incompressible (J = 1) when compliance = 1/kappa is None.
+
+    With a finite bulk modulus kappa the stored energy gains kappa/2 (J - 1)^2 and pi is its
+    pressure -kappa (J - 1); kept as an unknown, it stays free of locking as nu -> 0.5.
+    """
+    residual = ufl.det(deformation_gradient(u)) - 1
+    if compliance is not None:
+        residual = residual + compliance * pi
+    return residual * r * dx
 
 
 def steady_kinematics(v, phi, dx):

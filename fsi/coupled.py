@@ -6,7 +6,7 @@ the solid, mesh in the fluid), solid pressure pi (P1). Rows:
       the interface makes the traction balance exact without an interface integral.
   q   (tests p): continuity in the fluid.
   phi (tests u): mesh motion in the fluid + steady kinematics (v = 0) in the solid.
-  r   (tests pi): incompressibility J = 1 in the solid.
+  r   (tests pi): incompressibility J = 1 in the solid (or J - 1 = -pi/kappa).
 p on solid-only dofs and pi on fluid-only dofs are fixed to 0. Where the membrane is clamped,
 u = 0 and v = 0 (otherwise those psi-rows would have no unknown of their own).
 """
@@ -33,7 +33,10 @@ from geometry import Marker
 # Being homogeneous in u, the extension is unchanged by a constant factor, so it is weighted
 # down until the kinematics dominate: the interface velocity it leaves is ~1e-9 (scaled).
 MESH_MOTION_WEIGHT = 1e-9
-MESH_POISSON_RATIO = 0.3  # of the pseudo-solid laws; volume changes cost more than shear
+# Poisson ratio of the pseudo-solid laws. Measured on the paper scene: 0.3 needs 62 Newton
+# iterations (253 step cuts) from rest without flow, 0.45 needs 67 with flow; 0.2 needs 7 and
+# 5 and reaches the same external pressure before failing (docs/robustness.md).
+MESH_POISSON_RATIO = 0.2
 
 
 def build(domain, coefficients, physics, scales, scene) -> Discretisation:
@@ -75,9 +78,9 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
 
     # Solid.
     pairing = solid.Pairing(scene.wall.formulation)
-    P = solid.incompressible_neo_hookean_piola(u, pi, c.G)
+    P = solid.neo_hookean_piola(u, pi, c.G)
     R += solid.equilibrium(P, psi, dxS, pairing)
-    R += solid.incompressibility(u, r, dxS)
+    R += solid.volume_constraint(u, pi, r, dxS, c.compliance)
     R += solid.steady_kinematics(v, phi, dxS)
     R += loads.follower_pressure(u, psi, c.pe_load, n, ds(Marker.TOP))
 

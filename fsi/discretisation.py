@@ -36,24 +36,43 @@ class Discretisation:
         i = self.parts.get(name)
         return None if i is None else self.state.sub(i).collapse()
 
-    def min_jacobian_fn(self) -> Optional[Callable[[], float]]:
-        """min det F over all cells (vertices and centroid), or None for a rigid mesh."""
+    def mesh_map_fn(self) -> Optional[Callable[[], tuple[float, float]]]:
+        """(min det F, min shape quality) of the map X -> X + u over all cells, sampled at
+        the vertices and centroids, or None for a mesh that does not move.
+
+        Shape quality is d J^(2/d) / |F|^2: 1 where the map only scales and rotates a cell,
+        falling to 0 as it flattens one; det F <= 0 is an inverted element.
+        """
         if self.displacement is None:
             return None
         msh = self.mesh.mesh
-        F = ufl.Identity(msh.geometry.dim) + ufl.grad(self.displacement)
+        d = msh.geometry.dim
+        F = ufl.Identity(d) + ufl.grad(self.displacement)
+        J = ufl.det(F)
+        quality = d * abs(J) ** (2.0 / d) / ufl.inner(F, F)
         points = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1 / 3, 1 / 3]])
-        expr = fem.Expression(ufl.det(F), points)
+        if d == 3:
+            points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0.25, 0.25, 0.25]],
+                              dtype=float)
+        expr = fem.Expression(ufl.as_vector([J, quality]), points)
         cmap = msh.topology.index_map(msh.topology.dim)
         cells = np.arange(cmap.size_local, dtype=np.int32)
         comm = msh.comm
 
-        def min_det() -> float:
-            local = expr.eval(msh, cells).min() if len(cells) else np.inf
-            return comm.allreduce(float(local), op=MPI.MIN)
+        def mesh_map() -> tuple[float, float]:
+            if len(cells):
+                values = expr.eval(msh, cells).reshape(len(cells), len(points), 2)
+                local = values.min(axis=(0, 1))
+            else:
+                local = np.full(2, np.inf)
+            return tuple(float(comm.allreduce(float(v), op=MPI.MIN)) for v in local)
 
-        return min_det
+        return mesh_map
 
+    def min_jacobian_fn(self) -> Optional[Callable[[], float]]:
+        """min det F over all cells (vertices and centroid), or None for a rigid mesh."""
+        mesh_map = self.mesh_map_fn()
+        return None if mesh_map is None else (lambda: mesh_map()[0])
 
 def build(domain: ChannelDomain, coefficients: Coefficients, physics: Physics, scales: Scales,
           scene) -> Discretisation:

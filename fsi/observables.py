@@ -92,9 +92,15 @@ def observables(disc: Discretisation) -> dict:
     X, d = membrane_profile(disc)
     dmax = max_deflection(X, d)
     H = disc.domain.dims.H * disc.scales.length
+    if "mesh_map" not in disc.compiled:
+        disc.compiled["mesh_map"] = disc.mesh_map_fn()
+    mesh_map = disc.compiled["mesh_map"]
+    min_det, min_quality = mesh_map() if mesh_map is not None else (1.0, 1.0)
     return {
         "max_deflection": dmax,
         "min_gap": H - dmax,
         "pressure_drop": pressure_drop(disc),
         "flow_rate": flow_rate(disc),
+        "min_mesh_jacobian": min_det,
+        "min_mesh_quality": min_quality,
     }

@@ -16,12 +16,19 @@ from fsi.physics import Scales
 from fsi.scene import Scene
 
 
+def shear_modulus(E: float, nu: float) -> float:
+    return E / (2.0 * (1.0 + nu))
+
+
 class Coefficients:
     def __init__(self, mesh, scene: Scene, scales: Scales):
         self.scales = scales
         c = lambda: fem.Constant(mesh, PETSc.ScalarType(0.0))  # noqa: E731
         self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
         self.ramp.value = 1.0
+        self.nu = scene.wall.poisson_ratio
+        # 1/kappa (scaled) of a compressible wall; None keeps the incompressible form exact.
+        self.compliance = c() if self.nu < 0.5 else None
         self._listeners: list[Callable[[], None]] = []
         for key in ("fluid.viscosity", "fluid.density", "wall.youngs_modulus",
                     "load.external_pressure", "fluid.inlet_velocity"):
@@ -38,7 +45,9 @@ class Coefficients:
         elif key == "fluid.density":
             self.rho.value = value * s.velocity**2 / s.stress
         elif key == "wall.youngs_modulus":
-            self.G.value = value / 3.0 / s.stress
+            self.G.value = shear_modulus(value, self.nu) / s.stress
+            if self.compliance is not None:
+                self.compliance.value = 3.0 * (1.0 - 2.0 * self.nu) / value * s.stress
         elif key == "load.external_pressure":
             self.pe.value = value / s.stress
         elif key == "fluid.inlet_velocity":

@@ -71,7 +71,7 @@ def choose_scales(scene: Scene, physics: Physics) -> Scales:
     H = scene.geometry.H
     velocity = max(_run_values(scene, "fluid.inlet_velocity")) or 1.0
     if physics.solid:
-        stress = scene.wall.youngs_modulus / 3.0
+        stress = scene.wall.youngs_modulus / (2.0 * (1.0 + scene.wall.poisson_ratio))
     else:
         stress = scene.fluid.viscosity * velocity / H
     return Scales(length=H, stress=stress, velocity=velocity)

@@ -6,10 +6,11 @@ profile, summary.json), so a failure later in the sweep keeps what was computed.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from mpi4py import MPI
@@ -106,6 +107,7 @@ class Solver:
     disc: discretisation.Discretisation
     problem: NonlinearProblem
     build_time: float
+    fallbacks: list = field(default_factory=list)  # mesh-motion laws switched during the run
 
     @property
     def dofs(self) -> int:
@@ -122,6 +124,10 @@ def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, physics=None) -> Solver
     domain = build_domain(scene, scales, comm)
     coefficients = Coefficients(domain.mesh.mesh, scene, scales)
     disc = discretisation.build(domain, coefficients, physics, scales, scene)
+    return Solver(scene, disc, _problem(disc, scene), time.perf_counter() - t0)
+
+
+def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProblem:
     s = scene.solver
     problem = NonlinearProblem(
         disc.residual, disc.state, disc.bcs,
@@ -130,7 +136,77 @@ def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, physics=None) -> Solver
         min_jacobian=disc.min_jacobian_fn(),
     )
     problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
-    return Solver(scene, disc, problem, time.perf_counter() - t0)
+    return problem
+
+
+# When continuation fails with one mesh-motion law, the next one in this order is tried from
+# the last converged state (stiffer against the cell inversion that stops the softer ones).
+STIFFER_MESH_LAW = {"laplace": "elastic", "elastic": "hyperelastic"}
+# Step halvings a law gets before the stiffer one takes over (the stiffest gets max_retries):
+# a law that needs more is spending Newton iterations on a mesh it can barely keep valid.
+RETRIES_BEFORE_FALLBACK = 3
+HEALTHY_JACOBIAN = 0.25
+
+
+def switch_mesh_law(solver: Solver, law: str) -> None:
+    """Rebuild the forms with another mesh-motion law on the same mesh, keeping the state."""
+    t0 = time.perf_counter()
+    old = solver.disc
+    scene = apply_overrides(solver.scene, {"solver.mesh_motion": law})
+    disc = discretisation.build(old.domain, old.coefficients, old.physics, old.scales, scene)
+    disc.state.x.array[:] = old.state.x.array  # same mesh and spaces: the same dof layout
+    problem = _problem(disc, scene)
+    problem.assembly_time = solver.problem.assembly_time
+    solver.problem.destroy()
+    solver.scene, solver.disc, solver.problem = scene, disc, problem
+    solver.build_time += time.perf_counter() - t0
+
+
+def _continue(solver: Solver, system: "ParameterSystem", start: float, targets: list[float],
+              control: StepControl, on_step=None) -> list[SolveReport]:
+    """Natural continuation of `system` through `targets`; if it fails in a moving mesh and
+    a stiffer mesh-motion law exists, go on with that law.
+
+    The stiffer law starts from the last converged state whose mesh was still healthy (min
+    det F >= HEALTHY_JACOBIAN): a mesh the failing law has nearly folded is a poor start.
+    """
+    reached: list[SolveReport] = []
+    healthy = (start, system.get_state())
+
+    def step(value, report, is_target):
+        nonlocal healthy
+        if is_target:
+            reached.append(report)
+        min_det = solver.problem.min_jacobian
+        if min_det is not None and min_det() >= HEALTHY_JACOBIAN:
+            healthy[1].destroy()
+            healthy = (value, system.get_state())
+        if on_step is not None:
+            on_step(value, report, is_target)
+
+    name = "load factor" if system.key == "ramp" else system.key
+    moving = solver.disc.physics.fluid and solver.disc.physics.solid
+    while True:
+        law = STIFFER_MESH_LAW.get(solver.scene.solver.mesh_motion) if moving else None
+        attempt = control if law is None else dataclasses.replace(
+            control, max_retries=min(control.max_retries, RETRIES_BEFORE_FALLBACK))
+        try:
+            natural(system, start, targets[len(reached):], attempt, step, name=name)
+            return reached
+        except ContinuationError as err:
+            if law is None:
+                raise
+            start = healthy[0]
+            log.warning("mesh motion '%s' failed (%s) at %s = %.6g; continuing with '%s' from "
+                        "%.6g", solver.scene.solver.mesh_motion, err.report.message, name,
+                        err.last_value, law, start)
+            solver.fallbacks.append({"parameter": name, "value": err.last_value,
+                                     "restart": start, "from": solver.scene.solver.mesh_motion,
+                                     "to": law, "reason": err.report.message})
+            system.set_state(healthy[1])
+            system.set_parameter(start)
+            switch_mesh_law(solver, law)
+            system.problem = solver.problem
 
 
 def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None,
@@ -152,7 +228,7 @@ def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None
     c.set("ramp", 0.0)
     solver.disc.state.x.array[:] = 0.0  # rest: no load, no flow, no deformation, pi = 0
     ramp = ParameterSystem(solver.problem, c, "ramp")
-    reports = natural(ramp, 0.0, [1.0], control, name="load factor")
+    reports = _continue(solver, ramp, 0.0, [1.0], control)
     if on_value and report_first:
         on_value(values[0] if sw.parameter else None, reports[-1], ramp.iterations)
     if sw.parameter and len(values) > 1:
@@ -167,7 +243,7 @@ def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None
                 system.iterations = 0
 
         sweep_control = StepControl(initial_fraction=1.0, max_retries=scene.solver.max_retries)
-        natural(system, values[0], values[1:], sweep_control, at_target, name=sw.parameter)
+        _continue(solver, system, values[0], values[1:], sweep_control, at_target)
 
 
 def _arclength_sweep(solver: Solver, on_value, start: float, end: float) -> None:
@@ -223,7 +299,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         solver = solvers[-1]
         return {
             **{k: last.get(k) for k in ("max_deflection", "min_gap", "pressure_drop",
-                                        "flow_rate")},
+                                        "flow_rate", "min_mesh_jacobian", "min_mesh_quality")},
             "newton_iterations": totals["iterations"],
             "dofs": solver.dofs,
             "wall_time_s": time.perf_counter() - t_start,
@@ -231,6 +307,8 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             "assembly_time_s": totals["assembly"] + solver.problem.assembly_time,
             "converged": converged,
             "physics": solver.disc.physics.label,
+            "mesh_motion": solver.scene.solver.mesh_motion,
+            "mesh_motion_fallbacks": [f for sv in solvers for f in sv.fallbacks],
             "mpi_ranks": comm.size,
             "sweep_parameter": sw.parameter or None,
             "sweep": rows if sw.parameter else None,

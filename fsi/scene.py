@@ -32,6 +32,10 @@ def _fraction(v):
     return None if 0 < v < 0.5 else "must be in (0, 0.5)"
 
 
+def _poisson(v):
+    return None if 0 < v <= 0.5 else "must be in (0, 0.5]"
+
+
 def _one_of(*choices):
     def check(v):
         return None if v in choices else f"must be one of {', '.join(map(repr, choices))}"
@@ -122,9 +126,14 @@ class Fluid:
 @_section
 class Wall:
     _name = "wall"
-    youngs_modulus: float = param(1.95e6, "Pa", "Young's modulus E (G = E/3)", _positive)
+    youngs_modulus: float = param(1.95e6, "Pa", "Young's modulus E (G = E/(2(1 + nu)))",
+                                  _positive)
+    poisson_ratio: float = param(
+        0.5, "-", "Poisson ratio nu: 0.5 incompressible (J = 1), below it a compressible "
+        "neo-Hookean wall with bulk modulus E/(3(1 - 2 nu))", _poisson,
+    )
     model: str = param(
-        "neo-hookean", "-", "'neo-hookean' (incompressible, u-pi) or 'rigid'",
+        "neo-hookean", "-", "'neo-hookean' (u-pi mixed; see poisson_ratio) or 'rigid'",
         _one_of("neo-hookean", "rigid"),
     )
     formulation: str = param(
@@ -142,7 +151,7 @@ class Load:
 @_section
 class Mesh:
     _name = "mesh"
-    # The defaults give the paper scene's max deflection to 0.03 % in about 0.6 s (see
+    # The defaults give the paper scene's max deflection to 0.025 % in about 0.2 s (see
     # docs/performance.md); the clamped corners, not the membrane's bulk, limit accuracy.
     membrane_cells: int = param(2, "-", "cells across the membrane thickness", _positive)
     corner_factor: float = param(
@@ -164,8 +173,8 @@ class Mesh:
 @_section
 class Solver:
     _name = "solver"
-    # Measured on the paper scene: 'hyperelastic' reaches pe = 50 kPa (gap 6.7 % of H) where
-    # 'laplace' fails near 22 kPa, and it is no slower (docs/performance.md).
+    # Measured on the paper scene: 'hyperelastic' goes on to about 59 kPa (gap 6 % of H) where
+    # 'laplace' fails near 22 kPa, and it is no slower (docs/performance.md, robustness.md).
     mesh_motion: str = param(
         "hyperelastic", "-", "fluid mesh extension: 'laplace', 'elastic' (linear pseudo-solid) or "
         "'hyperelastic' (neo-Hookean pseudo-solid, resists inversion near collapse)",

@@ -33,9 +33,9 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
     c = coefficients
     u, pi = ufl.split(state)
     phi, r = ufl.split(w)
-    P = solid.incompressible_neo_hookean_piola(u, pi, c.G)
+    P = solid.neo_hookean_piola(u, pi, c.G)
     R = solid.equilibrium(P, phi, dx, solid.Pairing(scene.wall.formulation))
-    R += solid.incompressibility(u, r, dx)
+    R += solid.volume_constraint(u, pi, r, dx, c.compliance)
     R += loads.follower_pressure(u, phi, c.pe_load, n, ds(Marker.TOP))
     bcs = [boundary_condition(W.sub(0), result, [Marker.CLAMP])]
     return Discretisation(

@@ -128,6 +128,7 @@ def _size_fields(model, dims: ChannelDims, sizing: ChannelSizing, interface, top
     f.setNumber(t_corner, "SizeMax", sizing.h_solid)
     f.setNumber(t_corner, "DistMin", 0.0)
     f.setNumber(t_corner, "DistMax", sizing.corner_radius)
+    f.setNumber(t_corner, "StopAtDistMax", 1)  # no constraint beyond the corners' radius
 
     d_membrane = f.add("Distance")
     f.setNumbers(d_membrane, "CurvesList", list(interface) + list(top))

@@ -1,0 +1,49 @@
+"""Numerical safeguards: mesh-map monitoring, the fallback to a stiffer mesh-motion law, and
+the compressible wall's approach to the incompressible one."""
+
+import math
+
+import pytest
+
+from fsi.observables import observables
+from fsi.run import build, run, solve_scene
+
+from conftest import coarse
+
+
+def solve(**overrides):
+    solver = build(coarse(**overrides))
+    solve_scene(solver)
+    return solver
+
+
+def test_mesh_map_is_monitored():
+    obs = observables(solve().disc)
+    assert 0.0 < obs["min_mesh_jacobian"] < 1.0  # the membrane squeezes the cells below it
+    assert 0.0 < obs["min_mesh_quality"] < 1.0
+
+
+def test_failing_mesh_law_falls_back_to_a_stiffer_one(shared_tmp):
+    """Laplace inverts cells under the membrane before 40 kPa; the run switches law, says so,
+    and ends at the answer a stiffer law gives from the start."""
+    hard = {"load.external_pressure": 40e3}
+    summary = run(coarse(**hard, **{"solver.mesh_motion": "laplace"}), shared_tmp,
+                  write_fields=False)
+    assert summary["converged"]
+    assert summary["mesh_motion_fallbacks"][0]["from"] == "laplace"
+    assert summary["mesh_motion"] != "laplace"
+    direct = observables(solve(**hard, **{"solver.mesh_motion": summary["mesh_motion"]}).disc)
+    # Same law, same mesh, same load: only the path to it differs.
+    assert summary["max_deflection"] == pytest.approx(direct["max_deflection"], rel=1e-8)
+
+
+def test_compressible_wall_tends_to_the_incompressible_one_linearly():
+    """The deflection of the nu < 0.5 wall differs from nu = 0.5 by O(0.5 - nu)."""
+    def dmax(nu):
+        return observables(solve(**{"fluid.inlet_velocity": 0.0,
+                                    "wall.poisson_ratio": nu}).disc)["max_deflection"]
+
+    limit = dmax(0.5)
+    e1, e2 = abs(dmax(0.49) - limit), abs(dmax(0.495) - limit)
+    assert e2 > 0
+    assert math.log2(e1 / e2) == pytest.approx(1.0, abs=0.15)
