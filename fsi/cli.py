@@ -1,5 +1,5 @@
 """The `fsi` command line: `fsi run SCENE.toml [--set key=value ...] [--out DIR]`,
-`fsi plot DIR`, `fsi scene-keys`. Bad input ends with one line naming the key and value, exit code 2; a solve
+`fsi plot DIR`, `fsi scene-keys`, `fsi indent CURVE.csv`. Bad input ends with one line naming the key and value, exit code 2; a solve
 that fails says why, keeps what it computed, and exits with 1."""
 
 from __future__ import annotations
@@ -42,6 +42,16 @@ def _parser() -> argparse.ArgumentParser:
                    help="also write pyvista pictures of the deformed mesh (pressure, von Mises)")
     r.add_argument("--quiet", action="store_true", help="only warnings and errors")
     sub.add_parser("scene-keys", help="list every scene key with unit, default and meaning")
+    ind = sub.add_parser("indent", help="Young's modulus from a nanoindentation curve "
+                         "(Oliver-Pharr, Berkovich tip)")
+    ind.add_argument("curve", type=Path, help="CSV with a depth and a load column, units in "
+                     "the header, e.g. 'depth (nm),load (uN)'")
+    ind.add_argument("--poisson", type=float, default=0.5, help="sample Poisson ratio (0.5)")
+    ind.add_argument("--fit-fraction", type=float, default=0.5,
+                     help="fit the unloading points above this fraction of P_max (0.5)")
+    ind.add_argument("--out", type=Path, default=None,
+                     help="JSON result (default: CURVE with .json); a scene can read it "
+                     "through wall.youngs_modulus_from")
     pl = sub.add_parser("plot", help="redraw a results folder's pictures without solving")
     pl.add_argument("folder", type=Path, help="a folder written by `fsi run`")
     return p
@@ -53,6 +63,8 @@ def main(argv: list[str] | None = None) -> int:
         for key, unit, default, doc in scenes.describe_keys():
             print(f"{key:28s} [{unit}] default {default!r}: {doc}")
         return 0
+    if args.command == "indent":
+        return _indent(args)
     if args.command == "plot":
         if not (args.folder / "summary.json").exists():
             print(f"fsi: error: '{args.folder}' is not a results folder (no summary.json)",
@@ -95,6 +107,30 @@ def main(argv: list[str] | None = None) -> int:
              summary["max_deflection"], summary["min_gap"], summary["pressure_drop"],
              summary["flow_rate"], summary["dofs"], summary["newton_iterations"],
              summary["wall_time_s"], out)
+    return 0
+
+
+def _indent(args) -> int:
+    import json
+
+    from fsi.indentation import CurveError, oliver_pharr, read_curve
+
+    if not 0 < args.poisson <= 0.5:
+        print(f"fsi: error: --poisson {args.poisson} must be in (0, 0.5]", file=sys.stderr)
+        return 2
+    try:
+        result = oliver_pharr(*read_curve(args.curve), poisson_ratio=args.poisson,
+                              fit_fraction=args.fit_fraction)
+    except CurveError as err:
+        print(f"fsi: error: {err}", file=sys.stderr)
+        return 2
+    out = args.out or args.curve.with_suffix(".json")
+    if MPI.COMM_WORLD.rank == 0:
+        out.write_text(json.dumps(result.to_dict(), indent=2) + "\n")
+        print(f"E = {result.youngs_modulus_Pa / 1e6:.4g} MPa (reduced modulus "
+              f"{result.reduced_modulus_Pa / 1e6:.4g} MPa, S = {result.stiffness_N_per_m:.4g} "
+              f"N/m, h_c = {result.contact_depth_m * 1e9:.4g} nm, fit exponent "
+              f"{result.fit_exponent:.3f} on {result.fit_points} points). Written to {out}")
     return 0
 
 

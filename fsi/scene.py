@@ -8,6 +8,7 @@ naming the key and the value. ``--set key=value`` overrides go through the same 
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -128,6 +129,10 @@ class Wall:
     _name = "wall"
     youngs_modulus: float = param(1.95e6, "Pa", "Young's modulus E (G = E/(2(1 + nu)))",
                                   _positive)
+    youngs_modulus_from: str = param(
+        "", "-", "JSON written by `fsi indent` (path relative to the scene file): its modulus "
+        "replaces youngs_modulus", None,
+    )
     poisson_ratio: float = param(
         0.5, "-", "Poisson ratio nu: 0.5 incompressible (J = 1), below it a compressible "
         "neo-Hookean wall with bulk modulus E/(3(1 - 2 nu))", _poisson,
@@ -340,7 +345,32 @@ def load(path: str | Path, overrides: list[str] = ()) -> Scene:
     except tomllib.TOMLDecodeError as err:
         raise SceneError(f"scene file '{path}' is not valid TOML: {err}") from None
     scene = from_dict(data)
-    return apply_overrides(scene, dict(parse_override(o) for o in overrides))
+    scene = apply_overrides(scene, dict(parse_override(o) for o in overrides))
+    return modulus_from_indentation(scene, path.parent)
+
+
+def modulus_from_indentation(scene: Scene, base: Path) -> Scene:
+    """Resolve wall.youngs_modulus_from: the result's E is put in youngs_modulus and the key
+    cleared, so the resolved scene (written with every run) stands on its own."""
+    source = scene.wall.youngs_modulus_from
+    if not source:
+        return scene
+    key = "wall.youngs_modulus_from"
+    try:
+        path = Path(source) if Path(source).is_absolute() else base / source
+        if not path.is_file() and Path(source).is_file():
+            path = Path(source)  # given relative to the working directory (a --set override)
+        E = json.loads(path.read_text())["youngs_modulus_Pa"]
+    except (OSError, ValueError) as err:
+        if not isinstance(err, json.JSONDecodeError):
+            raise SceneError(f"scene key '{key}' = {source!r}: cannot read it as a file") \
+                from None
+        raise SceneError(f"scene key '{key}' = {source!r} is not a result of `fsi indent` "
+                         "(not JSON)") from None
+    except (KeyError, TypeError):
+        raise SceneError(f"scene key '{key}' = {source!r} is not a result of `fsi indent` "
+                         "(no youngs_modulus_Pa)") from None
+    return apply_overrides(scene, {"wall.youngs_modulus": E, key: ""})
 
 
 def describe_keys() -> list[tuple[str, str, Any, str]]:
