@@ -178,7 +178,7 @@ class Mesh:
 @_section
 class Solver:
     _name = "solver"
-    # Measured on the paper scene: 'hyperelastic' goes on to about 59 kPa (gap 6 % of H) where
+    # Measured on the paper scene: 'hyperelastic' goes on to 56 kPa (gap 5.6 % of H) where
     # 'laplace' fails near 22 kPa, and it is no slower (docs/performance.md, robustness.md).
     mesh_motion: str = param(
         "hyperelastic", "-", "fluid mesh extension: 'laplace', 'elastic' (linear pseudo-solid) or "
