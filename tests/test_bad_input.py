@@ -16,7 +16,8 @@ from conftest import ROOT
 FIELDS = [(section, f) for section, cls in scenes.SECTIONS.items()
           for f in dataclasses.fields(cls)]
 NUMERIC = [(s, f) for s, f in FIELDS if f.type in ("float", "int")]
-CHOICES = [(s, f) for s, f in FIELDS if f.type == "str" and f.name != "parameter"]
+# String keys with a fixed set of choices (sweep.parameter and file paths are checked apart).
+CHOICES = [(s, f) for s, f in FIELDS if f.type == "str" and f.metadata["check"] is not None]
 
 
 def bad_numbers(field):
