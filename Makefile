@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench stress clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench stress validate clean
 
 setup:
 	bash scripts/setup
@@ -29,6 +29,10 @@ bench: setup
 # Stress matrix (not a test): hard scenes, one row each; regenerates docs/robustness.md.
 stress: setup
 	$(ENV) python benchmarks/stress.py --out results/stress --docs docs/robustness.md
+
+# Validation report (not a test): the paper's appendix cases; regenerates docs/validation.md.
+validate: setup
+	$(ENV) python benchmarks/validate.py --out results/validation --docs docs/validation.md
 
 # Notebooks are generated from their one source, demos/notebook_*.py (outputs never stored).
 notebooks: setup

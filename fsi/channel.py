@@ -8,7 +8,14 @@ import numpy as np
 from dolfinx import mesh as dmesh
 from mpi4py import MPI
 
-from geometry import ChannelDims, ChannelSizing, Marker, MeshResult, build_channel_2d
+from geometry import (
+    ChannelDims,
+    ChannelSizing,
+    Marker,
+    MeshResult,
+    build_channel_2d,
+    build_couette_2d,
+)
 from fsi.physics import Scales
 from fsi.scene import Scene
 
@@ -19,6 +26,7 @@ class ChannelDomain:
     removed_upstream: float  # scaled length of rigid channel replaced by Poiseuille flow
     removed_downstream: float
     mesh: MeshResult
+    device: str = "channel"  # geometry.device
 
 
 def channel_dims(scene: Scene, scales: Scales) -> tuple[ChannelDims, float, float]:
@@ -45,6 +53,12 @@ def channel_sizing(scene: Scene, scales: Scales) -> ChannelSizing:
 
 
 def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
+    if scene.geometry.device == "couette":
+        g, s = scene.geometry, scales.length
+        dims = ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=0.0, Ld=0.0)
+        h = g.t / scene.mesh.membrane_cells / s * 0.5**scene.mesh.refinement
+        return ChannelDomain(dims, 0.0, 0.0, build_couette_2d(dims.L, dims.H, dims.t, h, comm),
+                             "couette")
     dims, up, down = channel_dims(scene, scales)
     result = build_channel_2d(dims, channel_sizing(scene, scales), comm)
     return ChannelDomain(dims, up, down, result)

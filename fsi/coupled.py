@@ -13,6 +13,7 @@ u = 0 and v = 0 (otherwise those psi-rows would have no unknown of their own).
 
 from __future__ import annotations
 
+import numpy as np
 import ufl
 from dolfinx import fem
 
@@ -31,8 +32,8 @@ from geometry import Marker
 
 # The mesh-motion rows share the interface dofs' phi-rows with the solid's kinematics v = 0.
 # Being homogeneous in u, the extension is unchanged by a constant factor, so it is weighted
-# down until the kinematics dominate: the interface velocity it leaves is ~1e-9 (scaled).
-MESH_MOTION_WEIGHT = 1e-9
+# down (solver.mesh_weight, 1e-9) until the kinematics dominate: the interface velocity it
+# leaves is of that order (measured on the Couette case: errors proportional to the weight).
 # Poisson ratio of the pseudo-solid laws. Measured on the paper scene: 0.3 needs 62 Newton
 # iterations (253 step cuts) from rest without flow, 0.45 needs 67 with flow; 0.2 needs 7 and
 # 5 and reaches the same external pressure before failing (docs/robustness.md).
@@ -65,7 +66,7 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
 
     # Mesh motion in the fluid.
     area = reference_cell_area(scene, scales)
-    k = MESH_MOTION_WEIGHT * area * mesh_motion.jacobian_stiffening(
+    k = scene.solver.mesh_weight * area * mesh_motion.jacobian_stiffening(
         msh, area, scene.solver.stiffening
     )
     law = scene.solver.mesh_motion
@@ -85,10 +86,16 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     R += loads.follower_pressure(u, psi, c.pe_load, n, ds(Marker.TOP))
 
     Wv, Wp, Wu, Wpi = (W.sub(i) for i in range(4))
-    bcs = [
-        boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c)),
-        boundary_condition(Wv, result, [Marker.WALL, Marker.CLAMP]),
-        boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET, Marker.WALL, Marker.CLAMP]),
+    if domain.device == "couette":
+        bcs = couette_conditions(W, result, c, domain, scene)
+    else:
+        bcs = [
+            boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c)),
+            boundary_condition(Wv, result, [Marker.WALL, Marker.CLAMP]),
+            boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET, Marker.WALL,
+                                            Marker.CLAMP]),
+        ]
+    bcs += [
         pin_dofs_outside(Wp, result, inside=Marker.FLUID, outside=Marker.SOLID),
         pin_dofs_outside(Wpi, result, inside=Marker.SOLID, outside=Marker.FLUID),
     ]
@@ -98,6 +105,35 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
         parts={"velocity": 0, "pressure": 1, "displacement": 2, "solid_pressure": 3},
         displacement=u, pressure_unit=p_unit,
     )
+
+
+def couette_conditions(W, result, c, domain, scene) -> list:
+    """Couette flow v_x = U y enters and leaves, the lid (y = 1) slides at U, the layer's base
+    is clamped. The fluid's end nodes slide horizontally (u_y = 0), so the layer's top corners
+    follow the layer; with layer_ends = 'simple-shear' the layer's ends are held at the exact
+    shear x = X + Gamma (Y + t), Gamma = eta U / G (scaled, H = 1), as an infinite layer's."""
+    Wv, Wu = W.sub(0), W.sub(2)
+    bcs = [
+        boundary_condition(Wv, result, [Marker.INLET, Marker.OUTLET, Marker.LID],
+                           inlet_profile(Wv, c, shape=lambda y: y)),
+        boundary_condition(Wv, result, [Marker.CLAMP]),
+        boundary_condition(Wu, result, [Marker.LID, Marker.CLAMP]),
+        boundary_condition(Wu.sub(1), result, [Marker.INLET, Marker.OUTLET]),
+    ]
+    if scene.geometry.layer_ends == "simple-shear":
+        V, _ = Wu.collapse()
+        held = fem.Function(V)
+        t = domain.dims.t
+
+        def update():
+            gamma = float(c.eta.value) * c.inflow_value() / float(c.G.value)
+            held.interpolate(lambda x: np.vstack([gamma * (x[1] + t), 0.0 * x[0]]))
+
+        update()
+        c.on_change(update)
+        bcs += [boundary_condition(Wu, result, [Marker.SIDE], held),
+                boundary_condition(Wv, result, [Marker.SIDE])]
+    return bcs
 
 
 def reference_cell_area(scene, scales) -> float:

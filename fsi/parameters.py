@@ -25,13 +25,15 @@ class Coefficients:
         self.scales = scales
         c = lambda: fem.Constant(mesh, PETSc.ScalarType(0.0))  # noqa: E731
         self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
+        self.p_under = c()
         self.ramp.value = 1.0
         self.nu = scene.wall.poisson_ratio
         # 1/kappa (scaled) of a compressible wall; None keeps the incompressible form exact.
         self.compliance = c() if self.nu < 0.5 else None
         self._listeners: list[Callable[[], None]] = []
         for key in ("fluid.viscosity", "fluid.density", "wall.youngs_modulus",
-                    "load.external_pressure", "fluid.inlet_velocity"):
+                    "load.external_pressure", "load.underside_pressure",
+                    "fluid.inlet_velocity"):
             self.set(key, scene.get(key))
 
     def on_change(self, listener: Callable[[], None]) -> None:
@@ -50,6 +52,8 @@ class Coefficients:
                 self.compliance.value = 3.0 * (1.0 - 2.0 * self.nu) / value * s.stress
         elif key == "load.external_pressure":
             self.pe.value = value / s.stress
+        elif key == "load.underside_pressure":
+            self.p_under.value = value / s.stress
         elif key == "fluid.inlet_velocity":
             self.U0.value = value / s.velocity
         elif key == "ramp":
@@ -63,6 +67,10 @@ class Coefficients:
     @property
     def pe_load(self):
         return self.ramp * self.pe
+
+    @property
+    def underside_load(self):
+        return self.ramp * self.p_under
 
     @property
     def inflow(self):

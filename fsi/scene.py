@@ -105,6 +105,17 @@ def _coerce(key: str, value: Any, type_name: str):
 @_section
 class Geometry:
     _name = "geometry"
+    device: str = param(
+        "channel", "-", "'channel' (a membrane in the top wall of a channel, the paper's "
+        "device) or 'couette' (a fluid layer of height H sheared by a lid at inlet_velocity "
+        "over a solid layer of thickness t, length L; Lu, Ld unused)",
+        _one_of("channel", "couette"),
+    )
+    layer_ends: str = param(
+        "free", "-", "couette device: the solid layer's ends 'free' (traction-free) or "
+        "'simple-shear' (held at the exact simple shear of an infinite layer)",
+        _one_of("free", "simple-shear"),
+    )
     H: float = param(200e-6, "m", "channel height", _positive)
     L: float = param(1e-3, "m", "membrane length", _positive)
     t: float = param(60e-6, "m", "membrane thickness", _positive)
@@ -151,6 +162,10 @@ class Wall:
 class Load:
     _name = "load"
     external_pressure: float = param(8e3, "Pa", "pressure pe on the membrane top", _non_negative)
+    underside_pressure: float = param(
+        0.0, "Pa", "pressure on the membrane underside, a follower load; only without flow "
+        "(with flow the fluid's own pressure acts there)", _non_negative,
+    )
 
 
 @_section
@@ -185,6 +200,11 @@ class Solver:
         "'hyperelastic' (neo-Hookean pseudo-solid, resists inversion near collapse)",
         _one_of("laplace", "elastic", "hyperelastic"),
     )
+    mesh_weight: float = param(
+        1e-9, "-", "weight of the mesh-motion equations where they share rows with the "
+        "solid's kinematics: the interface velocity is exact to about this, relative",
+        _positive,
+    )
     # With 'laplace', chi = 1 (small cells stiffer) squeezes the coarse cells under the
     # membrane and fails near 15 kPa on the paper scene; chi = 0 reaches 22 kPa.
     stiffening: float = param(0.0, "-", "Jacobian-based stiffening exponent chi", _non_negative)
@@ -218,6 +238,7 @@ SECTIONS = {
 # Keys whose change needs no new mesh or forms: continuation updates them in place.
 CONTINUABLE = (
     "load.external_pressure",
+    "load.underside_pressure",
     "fluid.inlet_velocity",
     "fluid.viscosity",
     "fluid.density",
@@ -262,6 +283,14 @@ class Scene:
         elif sw.values:
             raise SceneError(
                 f"scene key 'sweep.values' = {sw.values!r} given without 'sweep.parameter'"
+            )
+        flow = self.fluid.inlet_velocity > 0 or (sw.parameter == "fluid.inlet_velocity"
+                                                 and max(sw.values) > 0)
+        if self.load.underside_pressure and flow:
+            raise SceneError(
+                f"scene key 'load.underside_pressure' = {self.load.underside_pressure!r} needs "
+                "a scene without flow (fluid.inlet_velocity = 0): with flow the fluid's "
+                "pressure acts on the underside"
             )
 
     def get(self, key: str):

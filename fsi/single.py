@@ -37,6 +37,9 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
     R = solid.equilibrium(P, phi, dx, solid.Pairing(scene.wall.formulation))
     R += solid.volume_constraint(u, pi, r, dx, c.compliance)
     R += loads.follower_pressure(u, phi, c.pe_load, n, ds(Marker.TOP))
+    if scene.load.underside_pressure or scene.sweep.parameter == "load.underside_pressure":
+        # n is the solid's outward normal: on the underside it points into the channel.
+        R += loads.follower_pressure(u, phi, c.underside_load, n, ds(Marker.INTERFACE))
     bcs = [boundary_condition(W.sub(0), result, [Marker.CLAMP])]
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,

@@ -66,15 +66,21 @@ def pin_dofs_outside(W_sub, result: MeshResult, inside: Marker, outside: Marker)
     return fem.dirichletbc(fem.Function(V), [W_dofs[free], V_dofs[free]], W_sub)
 
 
-def inlet_profile(W_sub, coefficients):
-    """The fully developed inlet velocity, mean `coefficients.inflow`, on y in [0, 1]:
-    v_x = 6 U y (1 - y). Re-interpolated whenever a coefficient changes."""
+def poiseuille(y):
+    """Plane Poiseuille flow of unit mean on y in [0, 1]."""
+    return 6.0 * y * (1.0 - y)
+
+
+def inlet_profile(W_sub, coefficients, shape=poiseuille):
+    """The fully developed velocity v_x = U shape(y), U = `coefficients.inflow` (the mean
+    inlet velocity of a channel, the lid speed of a Couette cell; shape(1) = 1 for the lid).
+    Re-interpolated whenever a coefficient changes."""
     V, _ = W_sub.collapse()
     g = fem.Function(V)
 
     def update():
         U = coefficients.inflow_value()
-        g.interpolate(lambda x: np.vstack([6.0 * U * x[1] * (1.0 - x[1]), 0.0 * x[0]]))
+        g.interpolate(lambda x: np.vstack([U * shape(x[1]), 0.0 * x[0]]))
 
     update()
     coefficients.on_change(update)

@@ -7,6 +7,7 @@ from geometry.channel2d import (
     build_channel_2d,
     build_straight_channel_2d,
 )
+from geometry.couette2d import build_couette_2d
 from geometry.meshing import MeshResult
 
 __all__ = [
@@ -15,5 +16,6 @@ __all__ = [
     "Marker",
     "MeshResult",
     "build_channel_2d",
+    "build_couette_2d",
     "build_straight_channel_2d",
 ]

@@ -27,6 +27,8 @@ class Marker(IntEnum):
     INTERFACE = 14  # membrane underside, wetted by the fluid
     CLAMP = 15  # membrane ends x = -L/2, x = L/2
     TOP = 16  # membrane top, loaded by the external pressure
+    LID = 17  # a moving rigid wall (the Couette cell's lid)
+    SIDE = 18  # the ends of the Couette cell's solid layer
 
 
 @dataclass(frozen=True)
