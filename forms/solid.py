@@ -33,11 +33,21 @@ def neo_hookean_deviatoric_energy(F, G):
     return G / 2 * (ufl.tr(F.T * F) - d) - G * ufl.ln(ufl.det(F))
 
 
-def neo_hookean_piola(u, pi, G):
-    """P = dW/dF - pi J F^-T with W the deviatoric neo-Hookean energy; pi is the pressure of
-    the volume constraint (incompressible, or kappa (1 - J) for a compressible wall)."""
+def neo_hookean_isochoric_energy(F, G):
+    """W = G/2 (I1_bar - 3), I1_bar = J^(-2/3) I1 of the 3D deformation (in plane strain
+    F_zz = 1): ANSYS's compressible neo-Hookean without its volumetric part."""
+    d = F.ufl_shape[0]
+    I1 = ufl.tr(F.T * F) + (3 - d)
+    return G / 2 * (ufl.det(F) ** (-2.0 / 3.0) * I1 - 3)
+
+
+def neo_hookean_piola(u, pi, G, isochoric: bool = False):
+    """P = dW/dF - pi J F^-T; pi is the pressure of the volume constraint (incompressible, or
+    kappa (1 - J) for a compressible wall, whose W is then the isochoric energy, so that the
+    law is ANSYS's G/2 (I1_bar - 3) + kappa/2 (J - 1)^2)."""
     F = ufl.variable(deformation_gradient(u))
-    P_elastic = ufl.diff(neo_hookean_deviatoric_energy(F, G), F)
+    energy = neo_hookean_isochoric_energy if isochoric else neo_hookean_deviatoric_energy
+    P_elastic = ufl.diff(energy(F, G), F)
     return P_elastic - pi * ufl.det(F) * ufl.inv(F).T
 
 

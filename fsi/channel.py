@@ -15,6 +15,7 @@ from geometry import (
     MeshResult,
     build_channel_2d,
     build_couette_2d,
+    build_membrane_3d,
 )
 from fsi.physics import Scales
 from fsi.scene import Scene
@@ -53,6 +54,13 @@ def channel_sizing(scene: Scene, scales: Scales) -> ChannelSizing:
 
 
 def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
+    if scene.geometry.device == "membrane-3d":
+        g, m, s = scene.geometry, scene.mesh, scales.length
+        f = 0.5**m.refinement
+        dims = ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=0.0, Ld=0.0)
+        mesh = build_membrane_3d(dims.L, g.W / s, dims.t, min(g.L, g.W) / s / m.plane_cells * f,
+                                 m.membrane_cells * 2**m.refinement, comm)
+        return ChannelDomain(dims, 0.0, 0.0, mesh, "membrane-3d")
     if scene.geometry.device == "couette":
         g, s = scene.geometry, scales.length
         dims = ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=0.0, Ld=0.0)

@@ -79,7 +79,7 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
 
     # Solid.
     pairing = solid.Pairing(scene.wall.formulation)
-    P = solid.neo_hookean_piola(u, pi, c.G)
+    P = solid.neo_hookean_piola(u, pi, c.G, isochoric=c.compliance is not None)
     R += solid.equilibrium(P, psi, dxS, pairing)
     R += solid.volume_constraint(u, pi, r, dxS, c.compliance)
     R += solid.steady_kinematics(v, phi, dxS)

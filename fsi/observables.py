@@ -13,27 +13,44 @@ from fsi.spaces import facets
 from geometry import Marker
 
 
-def membrane_profile(disc: Discretisation) -> tuple[np.ndarray, np.ndarray]:
-    """(X, deflection) of the membrane underside at its P2 nodes, sorted by X, on every rank.
-
-    Deflection is positive into the channel (-u_y). X is the reference position (m).
-    """
-    comm = disc.mesh.mesh.comm
-    i = disc.parts.get("displacement")
-    if i is None:
-        return np.zeros(0), np.zeros(0)
-    uy = disc.state.sub(i).sub(1).collapse()
-    V = uy.function_space
+def _underside(disc: Discretisation):
+    """Reference coordinates (scaled) and deflection (scaled, positive into the channel: minus
+    the last displacement component) at the owned P2 nodes of the membrane underside."""
+    i = disc.parts["displacement"]
+    dim = disc.mesh.mesh.geometry.dim
+    uz = disc.state.sub(i).sub(dim - 1).collapse()
+    V = uz.function_space
     fdim = disc.mesh.mesh.topology.dim - 1
     dofs = fem.locate_dofs_topological(V, fdim, facets(disc.mesh, Marker.INTERFACE))
     dofs = dofs[dofs < V.dofmap.index_map.size_local]
-    x = V.tabulate_dof_coordinates()[dofs, 0]
-    d = -uy.x.array[dofs]
-    xs = np.concatenate(comm.allgather(x))
+    return V.tabulate_dof_coordinates()[dofs], -uz.x.array[dofs]
+
+
+def membrane_profile(disc: Discretisation) -> tuple[np.ndarray, np.ndarray]:
+    """(X, deflection) of the membrane underside at its P2 nodes, sorted by X, on every rank
+    (in 3D along the centreline y = 0).
+
+    Deflection is positive into the channel (-u_y, in 3D -u_z). X is the reference position (m).
+    """
+    comm = disc.mesh.mesh.comm
+    if disc.parts.get("displacement") is None:
+        return np.zeros(0), np.zeros(0)
+    X, d = _underside(disc)
+    if X.shape[1] == 3 and disc.mesh.mesh.geometry.dim == 3:
+        on_line = np.abs(X[:, 1]) <= 1e-9 * max(np.abs(X).max(), 1.0)
+        X, d = X[on_line], d[on_line]
+    xs = np.concatenate(comm.allgather(X[:, 0]))
     ds = np.concatenate(comm.allgather(d))
     order = np.argsort(xs, kind="stable")
     s = disc.scales.length
     return xs[order] * s, ds[order] * s
+
+
+def max_nodal_deflection(disc: Discretisation) -> float:
+    """The largest deflection at any P2 node of the underside (m), on every rank."""
+    _, d = _underside(disc)
+    local = float(d.max()) if len(d) else -np.inf
+    return disc.mesh.mesh.comm.allreduce(local, op=MPI.MAX) * disc.scales.length
 
 
 def max_deflection(X: np.ndarray, d: np.ndarray) -> float:
@@ -90,7 +107,10 @@ def flow_rate(disc: Discretisation) -> float:
 
 def observables(disc: Discretisation) -> dict:
     X, d = membrane_profile(disc)
-    dmax = max_deflection(X, d)
+    if disc.mesh.mesh.geometry.dim == 3:  # over the whole plate, not only the centreline
+        dmax = max(max_nodal_deflection(disc), max_deflection(X, d))
+    else:
+        dmax = max_deflection(X, d)
     H = disc.domain.dims.H * disc.scales.length
     if "mesh_map" not in disc.compiled:
         disc.compiled["mesh_map"] = disc.mesh_map_fn()

@@ -108,8 +108,9 @@ class Geometry:
     device: str = param(
         "channel", "-", "'channel' (a membrane in the top wall of a channel, the paper's "
         "device) or 'couette' (a fluid layer of height H sheared by a lid at inlet_velocity "
-        "over a solid layer of thickness t, length L; Lu, Ld unused)",
-        _one_of("channel", "couette"),
+        "over a solid layer of thickness t, length L; Lu, Ld unused) or 'membrane-3d' (a "
+        "plate L x W x t clamped on its four sides, pressure on top, no fluid)",
+        _one_of("channel", "couette", "membrane-3d"),
     )
     layer_ends: str = param(
         "free", "-", "couette device: the solid layer's ends 'free' (traction-free) or "
@@ -119,6 +120,7 @@ class Geometry:
     H: float = param(200e-6, "m", "channel height", _positive)
     L: float = param(1e-3, "m", "membrane length", _positive)
     t: float = param(60e-6, "m", "membrane thickness", _positive)
+    W: float = param(3e-3, "m", "membrane width (membrane-3d device only)", _positive)
     Lu: float = param(14e-3, "m", "rigid channel length upstream of the membrane", _positive)
     Ld: float = param(14e-3, "m", "rigid channel length downstream of the membrane", _positive)
 
@@ -178,6 +180,9 @@ class Mesh:
         8.0, "-", "membrane cell size / cell size at the membrane corners", _positive
     )
     fluid_cells: int = param(2, "-", "cells across the channel height far from the membrane",
+                             _positive)
+    plane_cells: int = param(16, "-", "membrane-3d: cells along the plate's shorter side, in "
+                             "its plane (membrane_cells is the number of layers through t)",
                              _positive)
     refinement: int = param(0, "-", "halve every cell size this many times", _non_negative)
     truncate: bool = param(
@@ -286,6 +291,11 @@ class Scene:
             )
         flow = self.fluid.inlet_velocity > 0 or (sw.parameter == "fluid.inlet_velocity"
                                                  and max(sw.values) > 0)
+        if self.geometry.device == "membrane-3d" and flow:
+            raise SceneError(
+                f"scene key 'fluid.inlet_velocity' = {self.fluid.inlet_velocity!r}: the "
+                "membrane-3d device has no fluid; set it to 0"
+            )
         if self.load.underside_pressure and flow:
             raise SceneError(
                 f"scene key 'load.underside_pressure' = {self.load.underside_pressure!r} needs "

@@ -33,7 +33,7 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
     c = coefficients
     u, pi = ufl.split(state)
     phi, r = ufl.split(w)
-    P = solid.neo_hookean_piola(u, pi, c.G)
+    P = solid.neo_hookean_piola(u, pi, c.G, isochoric=c.compliance is not None)
     R = solid.equilibrium(P, phi, dx, solid.Pairing(scene.wall.formulation))
     R += solid.volume_constraint(u, pi, r, dx, c.compliance)
     R += loads.follower_pressure(u, phi, c.pe_load, n, ds(Marker.TOP))

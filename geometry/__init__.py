@@ -8,6 +8,7 @@ from geometry.channel2d import (
     build_straight_channel_2d,
 )
 from geometry.couette2d import build_couette_2d
+from geometry.membrane3d import build_membrane_3d
 from geometry.meshing import MeshResult
 
 __all__ = [
@@ -17,5 +18,6 @@ __all__ = [
     "MeshResult",
     "build_channel_2d",
     "build_couette_2d",
+    "build_membrane_3d",
     "build_straight_channel_2d",
 ]

@@ -10,14 +10,12 @@ from __future__ import annotations
 from mpi4py import MPI
 
 from geometry.channel2d import Marker
-from geometry.meshing import MeshResult, gmsh_session, to_dolfinx
+from geometry.meshing import MeshResult, generate_uniform, gmsh_session, to_dolfinx
 
 
 def build_couette_2d(L: float, H: float, t: float, h: float,
                      comm: MPI.Comm = MPI.COMM_WORLD) -> MeshResult:
     """Uniform triangles of size h, conforming on the interface y = 0."""
-    import gmsh
-
     eps = 1e-3 * min(H, L, t)
     with gmsh_session(comm) as model:
         if comm.rank == 0:
@@ -43,9 +41,5 @@ def build_couette_2d(L: float, H: float, t: float, h: float,
                 model.addPhysicalGroup(1, entities(*box, 1), tag, name)
             model.addPhysicalGroup(1, entities(0, -t, 0, 0, 1) + entities(L, -t, L, 0, 1),
                                    Marker.SIDE, "side")
-            gmsh.option.setNumber("Mesh.MeshSizeMin", h)
-            gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-            model.mesh.generate(2)
-            gmsh.option.setNumber("Mesh.MeshSizeMin", 0.0)  # options outlive the model
-            gmsh.option.setNumber("Mesh.MeshSizeMax", 1e22)
+            generate_uniform(model, 2, h)
         return to_dolfinx(model, comm, gdim=2)

@@ -38,6 +38,16 @@ def gmsh_session(comm: MPI.Comm) -> Iterator[gmsh.model]:
             gmsh.finalize()
 
 
+def generate_uniform(model: gmsh.model, dim: int, h: float) -> None:
+    """Mesh the model with cells of size h everywhere (gmsh options outlive the model, so
+    the bounds are put back afterwards)."""
+    gmsh.option.setNumber("Mesh.MeshSizeMin", h)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+    model.mesh.generate(dim)
+    gmsh.option.setNumber("Mesh.MeshSizeMin", 0.0)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", 1e22)
+
+
 def to_dolfinx(model: gmsh.model, comm: MPI.Comm, gdim: int) -> MeshResult:
     """Distribute the rank-0 gmsh mesh; cells are partitioned with a shared ghost layer."""
     partitioner = dmesh.create_cell_partitioner(dmesh.GhostMode.shared_facet)

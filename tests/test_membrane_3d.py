@@ -1,0 +1,64 @@
+"""The 3D membrane (clamped plate under pressure): the small-deflection plate solution, the
+approach to the 2D plane-strain model for a wide membrane, and 1 against 2 ranks."""
+
+import json
+import subprocess
+
+import pytest
+from mpi4py import MPI
+
+from fsi import scene as scenes
+from fsi.observables import observables
+from fsi.run import build, solve_scene
+
+from conftest import ROOT, env_for_subprocess
+
+DEMO = ROOT / "demos" / "membrane_3d.toml"
+
+
+def deflection(path=DEMO, **overrides):
+    solver = build(scenes.apply_overrides(scenes.load(path), overrides))
+    solve_scene(solver)
+    return observables(solver.disc)["max_deflection"]
+
+
+def test_thin_clamped_square_plate_matches_plate_theory():
+    """w_max = alpha q a^4 / D, alpha = 0.00126532 (b/a = 1), small deflection (w = t/20)."""
+    E, nu, t, a = 2e6, 0.3, 20e-6, 1e-3
+    D = E * t**3 / (12 * (1 - nu**2))
+    alpha = 0.00126532
+    q = 0.05 * t * D / (alpha * a**4)
+    w = deflection(**{"geometry.t": t, "geometry.W": a, "wall.poisson_ratio": nu,
+                      "load.external_pressure": q, "mesh.plane_cells": 16})
+    assert w == pytest.approx(alpha * q * a**4 / D, rel=0.02)
+
+
+def test_wide_membrane_approaches_the_plane_strain_model():
+    """At W = 4L the 3D centre deflection is within 5 % of the 2D (infinitely wide) one."""
+    common = {"wall.youngs_modulus": 2e6, "wall.poisson_ratio": 0.495,
+              "load.external_pressure": 10e3}
+    d3 = deflection(**common, **{"geometry.W": 4e-3, "mesh.plane_cells": 8})
+    d2 = deflection(ROOT / "demos" / "microchannel_2d.toml", **common,
+                    **{"fluid.inlet_velocity": 0.0})
+    assert d3 == pytest.approx(d2, rel=0.05)
+    narrow = deflection(**common, **{"geometry.W": 0.5e-3, "mesh.plane_cells": 8})
+    assert narrow < 0.5 * d2  # the short side takes over
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
+def test_3d_one_and_two_ranks_agree(shared_tmp):
+    sets = ["--set", "mesh.plane_cells=6", "--set", "geometry.W=1e-3"]
+    results = {}
+    for n in (1, 2):
+        out = shared_tmp / f"n{n}"
+        subprocess.run(["mpirun", "-n", str(n), "fsi", "run", str(DEMO), *sets, "--out",
+                        str(out), "--quiet", "--no-fields"], check=True,
+                       env=env_for_subprocess())
+        results[n] = json.loads((out / "summary.json").read_text())
+    assert results[2]["max_deflection"] == pytest.approx(results[1]["max_deflection"],
+                                                         rel=1e-6)
+
+
+def test_3d_device_refuses_flow():
+    with pytest.raises(scenes.SceneError, match="fluid.inlet_velocity"):
+        scenes.load(DEMO, ["fluid.inlet_velocity=1e-3"])
