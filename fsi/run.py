@@ -29,7 +29,7 @@ from fsi.output import Results, scene_toml
 from fsi.plots import plot_results
 from fsi.parameters import Coefficients
 from fsi.physics import choose_physics, choose_scales
-from fsi.scene import CONTINUABLE, Scene, apply_overrides, sweep_value
+from fsi.scene import CONTINUABLE, Scene, SceneError, apply_overrides, sweep_value
 from fsi.snes import NonlinearProblem, SolveReport
 
 log = logging.getLogger(__name__)
@@ -129,12 +129,21 @@ def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, physics=None) -> Solver
 
 def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProblem:
     s = scene.solver
+    if s.linear_solver == "iterative" and (disc.parts.get("velocity") is not None
+                                           or disc.parts.get("solid_pressure") is None):
+        raise SceneError(f"scene key 'solver.linear_solver' = {s.linear_solver!r} is for "
+                         "scenes that solve the solid alone (no flow, a deformable wall)")
     problem = NonlinearProblem(
         disc.residual, disc.state, disc.bcs,
         petsc_options_prefix=f"fsi{next(_prefix_counter)}_",
         petsc_options=s.petsc,
         min_jacobian=disc.min_jacobian_fn(),
     )
+    if s.linear_solver == "iterative":
+        from fsi.linear import use_iterative
+
+        use_iterative(problem, disc.state, disc.parts["displacement"],
+                      disc.parts["solid_pressure"])
     problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
     return problem
 

@@ -62,3 +62,18 @@ def test_3d_one_and_two_ranks_agree(shared_tmp):
 def test_3d_device_refuses_flow():
     with pytest.raises(scenes.SceneError, match="fluid.inlet_velocity"):
         scenes.load(DEMO, ["fluid.inlet_velocity=1e-3"])
+
+
+def test_iterative_solver_matches_the_direct_one():
+    """FGMRES + Schur field split with AMG (rigid-body near-nullspace) on the u-pi system."""
+    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 6}
+    direct = deflection(**coarse)
+    iterative = deflection(**coarse, **{"solver.linear_solver": "iterative"})
+    assert iterative == pytest.approx(direct, rel=1e-6)
+
+
+def test_iterative_solver_needs_a_solid_only_scene():
+    scene = scenes.load(ROOT / "demos" / "microchannel_2d.toml",
+                        ["solver.linear_solver=iterative"])
+    with pytest.raises(scenes.SceneError, match="solver.linear_solver"):
+        build(scene)

@@ -1,0 +1,95 @@
+"""An iterative linear solver for the solid's u-pi saddle point (3D membranes).
+
+Flexible GMRES on the whole Newton system, preconditioned by a Schur-complement field split:
+the displacement block by smoothed-aggregation AMG (GAMG) that knows the rigid-body modes, the
+pressure block by Jacobi on the 'selfp' Schur approximation. MUMPS stays the default: this is
+for problems a direct factorisation does not fit in memory. Measured on the paper's membrane
+(60 um plate, W = 3 mm, 59k dofs, nu = 0.495): 70-150 Krylov iterations per Newton step, the
+first full load step beyond 500 (so continuation halves it), 221 s against 15 s with MUMPS;
+thin, nearly incompressible plates are hard for AMG, and the tuning (and its iteration counts
+under refinement) is still open.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from dolfinx import fem
+from petsc4py import PETSc
+
+ITERATIVE_OPTIONS = {
+    "ksp_type": "fgmres",
+    "ksp_rtol": 1e-10,
+    "ksp_atol": 1e-14,
+    "ksp_max_it": 500,
+    "ksp_gmres_restart": 100,
+    "pc_type": "fieldsplit",
+    "pc_fieldsplit_type": "schur",
+    "pc_fieldsplit_schur_fact_type": "full",
+    "pc_fieldsplit_schur_precondition": "selfp",
+    "fieldsplit_u_ksp_type": "preonly",
+    "fieldsplit_u_pc_type": "gamg",
+    "fieldsplit_u_pc_gamg_coarse_eq_limit": 1000,
+    "fieldsplit_u_mg_levels_ksp_type": "chebyshev",
+    "fieldsplit_u_mg_levels_pc_type": "jacobi",
+    "fieldsplit_u_mg_levels_ksp_max_it": 3,
+    "fieldsplit_p_ksp_type": "preonly",
+    "fieldsplit_p_pc_type": "jacobi",
+}
+# Options of the direct default that an iterative solve must not inherit.
+DIRECT_ONLY = ("pc_factor_mat_solver_type", "mat_mumps_icntl_14")
+
+
+def _rigid_body_modes(coords: np.ndarray, components: np.ndarray, comm) -> PETSc.NullSpace:
+    """The rigid-body displacements at the given dofs (coordinates, component of each), as
+    orthonormal vectors in the same (local) order: 3 modes in 2D, 6 in 3D."""
+    dim = coords.shape[1]
+    x, c = coords, components
+    modes = [(c == i).astype(float) for i in range(dim)]  # translations
+    rotations = [(0, 1)] if dim == 2 else [(0, 1), (0, 2), (1, 2)]
+    for i, j in rotations:  # rotation in the (i, j) plane: u_i = -x_j, u_j = x_i
+        modes.append(np.where(c == i, -x[:, j], 0.0) + np.where(c == j, x[:, i], 0.0))
+    vecs = []
+    for m in modes:
+        v = PETSc.Vec().createMPI((len(m), PETSc.DECIDE), comm=comm)
+        v.setArray(m)
+        for w in vecs:  # Gram-Schmidt
+            v.axpy(-v.dot(w), w)
+        v.normalize()
+        vecs.append(v)
+    return PETSc.NullSpace().create(vectors=vecs, comm=comm)
+
+
+def use_iterative(problem, state: fem.Function, displacement: int, pressure: int) -> None:
+    """Switch `problem` (a NonlinearProblem on a mixed (u, pi) space) to the field split."""
+    W = state.function_space
+    comm = W.mesh.comm
+    owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
+    start = W.dofmap.index_map.local_range[0] * W.dofmap.index_map_bs
+    fields = {}
+    for name, i in (("u", displacement), ("p", pressure)):
+        V, parent = W.sub(i).collapse()
+        parent = np.asarray(parent)
+        keep = parent < owned  # each rank lists the dofs it owns, in the global order
+        order = np.argsort(parent[keep])
+        fields[name] = PETSc.IS().createGeneral(
+            (parent[keep][order] + start).astype(PETSc.IntType), comm=comm)
+        if name == "u":
+            bs = V.dofmap.index_map_bs
+            j = np.flatnonzero(keep)[order]  # unrolled dofs of V: node j // bs, component j % bs
+            coords = V.tabulate_dof_coordinates()[j // bs, : W.mesh.geometry.dim]
+            nullspace = _rigid_body_modes(coords, j % bs, comm)
+    # PCFIELDSPLIT attaches a near-nullspace composed on a field's IS to that block.
+    fields["u"].compose("nearnullspace", nullspace)
+    problem._iterative_keep = (fields, nullspace)  # alive as long as the solver
+    ksp = problem.snes.getKSP()
+    opts = PETSc.Options()
+    prefix = problem.snes.getOptionsPrefix()
+    for key in DIRECT_ONLY:
+        opts.delValue(f"{prefix}{key}")
+    for key, value in ITERATIVE_OPTIONS.items():
+        opts[f"{prefix}{key}"] = value
+    pc = ksp.getPC()
+    pc.setType("fieldsplit")
+    pc.setFieldSplitIS(*fields.items())
+    ksp.setFromOptions()
+    problem.snes.setFromOptions()
