@@ -16,23 +16,15 @@
 # `demos/notebook_fig7.py`; `FSI_COARSE=1` for coarse meshes.
 
 # %%
-import importlib.util
 import os
-from pathlib import Path
 
 from IPython.display import Image, display
 
-
-def repository() -> Path:
-    here = Path.cwd().resolve()
-    return next(p for p in [here, *here.parents] if (p / "pyproject.toml").exists())
-
+from fsi.scripts import load_script, repository
 
 ROOT = repository()
 COARSE = os.environ.get("FSI_COARSE") == "1"
-spec = importlib.util.spec_from_file_location("fig7", ROOT / "demos" / "fig7_pressure_flow.py")
-fig7 = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(fig7)
+fig7 = load_script(ROOT / "demos" / "fig7_pressure_flow.py")
 
 # %%
 out = ROOT / "results" / "notebook_fig7"

@@ -19,18 +19,13 @@
 
 # %%
 import os
-from pathlib import Path
 
 import matplotlib.pyplot as plt
 
 from fsi import scene as scenes
 from fsi.plots import profile_axes, read_profile
 from fsi.run import run
-
-
-def repository() -> Path:
-    here = Path.cwd().resolve()
-    return next(p for p in [here, *here.parents] if (p / "pyproject.toml").exists())
+from fsi.scripts import repository
 
 
 ROOT = repository()

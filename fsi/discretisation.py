@@ -74,6 +74,7 @@ class Discretisation:
         mesh_map = self.mesh_map_fn()
         return None if mesh_map is None else (lambda: mesh_map()[0])
 
+
 def build(domain: ChannelDomain, coefficients: Coefficients, physics: Physics, scales: Scales,
           scene) -> Discretisation:
     """The discretisation for the physics the scene needs (see fsi.physics)."""

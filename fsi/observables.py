@@ -36,7 +36,7 @@ def membrane_profile(disc: Discretisation) -> tuple[np.ndarray, np.ndarray]:
     if disc.parts.get("displacement") is None:
         return np.zeros(0), np.zeros(0)
     X, d = _underside(disc)
-    if X.shape[1] == 3 and disc.mesh.mesh.geometry.dim == 3:
+    if disc.mesh.mesh.geometry.dim == 3:
         on_line = np.abs(X[:, 1]) <= 1e-9 * max(np.abs(X).max(), 1.0)
         X, d = X[on_line], d[on_line]
     xs = np.concatenate(comm.allgather(X[:, 0]))

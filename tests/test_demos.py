@@ -1,17 +1,14 @@
 """Demo scripts, called small (their full runs are the documented commands)."""
 
-import importlib.util
-
 import pytest
+
+from fsi.scripts import load_script
 
 from conftest import ROOT
 
 
 def load_demo(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "demos" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script(ROOT / "demos" / f"{name}.py")
 
 
 def test_fig7_pressure_flow(shared_tmp):

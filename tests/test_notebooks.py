@@ -18,7 +18,8 @@ def notebook_for(source):
 
 
 def test_every_figure_notebook_exists():
-    assert {s.stem for s in SOURCES} >= {"notebook_fig7", "notebook_fig8", "notebook_fig9"}
+    assert {s.stem for s in SOURCES} >= {"notebook_fig5a", "notebook_fig7", "notebook_fig8",
+                                         "notebook_fig9", "notebook_validation"}
 
 
 @pytest.mark.parametrize("source", SOURCES, ids=lambda p: p.stem)
