@@ -56,15 +56,16 @@ REFERENCE = ["m4 f4 c4 r0", "m4 f4 c4 r1", "m4 f4 c4 r2"]  # Richardson from the
 SMOKE_CASES = CASES[:2]
 
 
-def measure(overrides: dict, repeats: int) -> dict:
+def measure(overrides: dict, repeats: int, scene_file: Path = SCENE) -> dict:
     """One case, in this process: a warm-up solve, then `repeats` timed ones."""
     from fsi import scene as scenes
     from fsi.observables import observables
     from fsi.run import build, solve_scene
 
-    scene = scenes.apply_overrides(scenes.load(SCENE), overrides)
+    scene = scenes.apply_overrides(scenes.load(scene_file), overrides)
     # Warm-up: the same forms on a tiny mesh load the compiled kernels into this process.
-    warm = {**overrides, "mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.refinement": 0}
+    warm = {**overrides, "mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.refinement": 0,
+            "mesh.plane_cells": 3}
     t0 = time.perf_counter()
     solve_scene(build(scenes.apply_overrides(scene, warm)))
     first = time.perf_counter() - t0
@@ -110,9 +111,42 @@ def sweep_time(overrides: dict) -> dict:
             "total_s": time.perf_counter() - t0}
 
 
-def _child(kind: str, overrides: dict, repeats: int) -> dict:
+# Other scene families: (name, scene, [(case, overrides)]), errors against the Richardson
+# extrapolation of their three cases (each halving the cell size).
+MEMBRANE_3D = ROOT / "demos" / "membrane_3d.toml"
+FAMILIES = [
+    ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS)", MEMBRANE_3D,
+     [(f"3D plane cells {n}", {"mesh.plane_cells": n}) for n in (8, 16, 32)]),
+]
+
+
+def families(repeats: int) -> list[dict]:
+    out = []
+    for name, scene_file, cases in FAMILIES:
+        rows = []
+        for case, overrides in cases:
+            r = _child("case", overrides, repeats if case != cases[-1][0] else 1, scene_file)
+            rows.append({"case": case, "overrides": overrides, **r})
+            print(f"  {case:24s} {r['dofs']:7d} dofs  solve {r['solve_s']:6.2f} s", flush=True)
+        d0, d1, d2 = (r["max_deflection"] for r in rows)
+        ratio = (d1 - d0) / (d2 - d1)
+        reference = d2 + (d2 - d1) / (ratio - 1)
+        for r in rows:
+            r["error"] = abs(r["max_deflection"] - reference) / reference
+        exponent = (math.log(rows[-1]["solve_s"] / rows[0]["solve_s"])
+                    / math.log(rows[-1]["dofs"] / rows[0]["dofs"]))
+        out.append({"family": name, "scene": str(scene_file.relative_to(ROOT)), "cases": rows,
+                    "reference_max_deflection": reference,
+                    "observed_order": math.log2(ratio), "cost_exponent": exponent,
+                    "memory_per_dof_kb": 1024 * (rows[-1]["peak_memory_mb"]
+                                                 - rows[0]["peak_memory_mb"])
+                    / (rows[-1]["dofs"] - rows[0]["dofs"])})
+    return out
+
+
+def _child(kind: str, overrides: dict, repeats: int, scene_file: Path = SCENE) -> dict:
     cmd = [sys.executable, __file__, "--child", kind, "--overrides", json.dumps(overrides),
-           "--repeats", str(repeats)]
+           "--repeats", str(repeats), "--scene", str(scene_file)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
@@ -168,6 +202,7 @@ def main(out: str = "results/bench", docs: str | None = None, smoke: bool = Fals
         dofs = [r["dofs"] for r in rows if r["case"] in REFERENCE]
         times = [r["solve_s"] for r in rows if r["case"] in REFERENCE]
         result["cost_exponent"] = (math.log(times[-1] / times[0]) / math.log(dofs[-1] / dofs[0]))
+        result["families"] = families(repeats)
     (out_dir / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
     _plot(result, out_dir / "bench.png")
     _table(result)
@@ -227,6 +262,17 @@ def _docs(result: dict, path: Path) -> None:
             f"{result['fsi_run_wall_s']:.2f} s on it, {result['fsi_run_default_wall_s']:.2f} s "
             f"on the default mesh. Cost exponent (solve time against dofs, direct solver, "
             f"refinement series): {result['cost_exponent']:.2f}."]
+    for fam in result.get("families", []):
+        lines += ["", f"**{fam['family']}** (`{fam['scene']}`):", "",
+                  "| case | dofs | Newton its | solve s | build+solve s | peak MB | error |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += [f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | {r['solve_s']:.2f} "
+                  f"| {r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} | {r['error']:.2e} |"
+                  for r in fam["cases"]]
+        lines += ["", f"Reference: Richardson extrapolation of the three (observed order "
+                  f"{fam['observed_order']:.2f}), {fam['reference_max_deflection'] * 1e6:.3f} µm. "
+                  f"Cost exponent {fam['cost_exponent']:.2f}; peak memory grows by "
+                  f"{fam['memory_per_dof_kb']:.1f} kB per dof."]
     begin, end = "<!-- bench:begin -->", "<!-- bench:end -->"
     text = path.read_text() if path.exists() else f"{begin}\n{end}\n"
     head, _, rest = text.partition(begin)
@@ -242,9 +288,10 @@ if __name__ == "__main__":
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--child", choices=["case", "sweep"], help=argparse.SUPPRESS)
     p.add_argument("--overrides", default="{}", help=argparse.SUPPRESS)
+    p.add_argument("--scene", default=str(SCENE), help=argparse.SUPPRESS)
     a = p.parse_args()
     if a.child == "case":
-        print(json.dumps(measure(json.loads(a.overrides), a.repeats)))
+        print(json.dumps(measure(json.loads(a.overrides), a.repeats, Path(a.scene))))
     elif a.child == "sweep":
         print(json.dumps(sweep_time(json.loads(a.overrides))))
     else:
