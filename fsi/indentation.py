@@ -53,15 +53,6 @@ class Indentation:
         return asdict(self)
 
 
-def _unit(header: str, table: dict, what: str, path: Path) -> float:
-    """'depth (nm)', 'depth [nm]' or 'depth_nm' -> the factor of nm to metres."""
-    unit = _unit_or_none(header)
-    if unit not in table:
-        raise CurveError(f"{path}: column '{header}' needs a {what} unit in its header, one of "
-                         f"{', '.join(table)} (e.g. '{what} ({next(iter(table))})')")
-    return table[unit]
-
-
 def read_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """(depth m, load N) from a CSV whose first row names the columns with units.
 
@@ -81,15 +72,13 @@ def read_curve(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     for i, h in enumerate(header):
         unit = _unit_or_none(h)
         if unit in LENGTH_UNITS and depth_col is None:
-            depth_col = i
+            depth_col, scale_h = i, LENGTH_UNITS[unit]
         elif unit in FORCE_UNITS and load_col is None:
-            load_col = i
+            load_col, scale_p = i, FORCE_UNITS[unit]
     if depth_col is None or load_col is None:
         raise CurveError(f"{path}: header {header} needs a depth column with a length unit "
                          f"({', '.join(LENGTH_UNITS)}) and a load column with a force unit "
                          f"({', '.join(FORCE_UNITS)}), e.g. 'depth (nm),load (uN)'")
-    scale_h = _unit(header[depth_col], LENGTH_UNITS, "length", path)
-    scale_p = _unit(header[load_col], FORCE_UNITS, "force", path)
     try:
         data = np.array([[float(r[depth_col]), float(r[load_col])] for r in rows[1:]])
     except (ValueError, IndexError) as err:

@@ -47,3 +47,30 @@ def test_compressible_wall_tends_to_the_incompressible_one_linearly():
     e1, e2 = abs(dmax(0.49) - limit), abs(dmax(0.495) - limit)
     assert e2 > 0
     assert math.log2(e1 / e2) == pytest.approx(1.0, abs=0.15)
+
+
+def test_underside_pressure_pushes_up():
+    """Equal pressures on both faces of the membrane nearly cancel (a wrong sign would double
+    the load)."""
+    def dmax(top, under):
+        return observables(solve(**{"fluid.inlet_velocity": 0.0, "load.external_pressure": top,
+                                    "load.underside_pressure": under}).disc)["max_deflection"]
+
+    alone = dmax(1e3, 0.0)
+    assert abs(dmax(1e3, 1e3)) < 1e-2 * alone
+    # The net load is what bends it: 1 kPa above and 0.5 below acts like 0.5 kPa above.
+    assert dmax(1e3, 0.5e3) == pytest.approx(dmax(0.5e3, 0.0), rel=1e-2)
+
+
+def test_mesh_weight_sets_the_interface_error():
+    """The Couette layer is exact for P2 but for the mesh-motion rows' weight: the error in the
+    middle of the layer scales with solver.mesh_weight."""
+    from fsi.scripts import load_script
+
+    from conftest import ROOT
+
+    validate = load_script(ROOT / "benchmarks" / "validate.py")
+    errors = [validate.couette_errors(validate._scene(validate.COUETTE, {
+        "geometry.L": 10.0, "solver.mesh_weight": w}))["displacement_error"]
+        for w in (1e-9, 1e-11)]
+    assert errors[0] / errors[1] == pytest.approx(100, rel=0.1)
