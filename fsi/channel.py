@@ -18,7 +18,7 @@ from geometry import (
     build_membrane_3d,
 )
 from fsi.physics import Scales
-from fsi.scene import Scene
+from fsi.scene import Scene, SceneError
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,9 @@ def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
                                  m.membrane_cells * 2**m.refinement, comm)
         return ChannelDomain(dims, 0.0, 0.0, mesh, "membrane-3d")
     if scene.geometry.device == "couette":
+        if comm.size > 1:  # measured: Newton does not converge on 2 ranks (cause not found)
+            raise SceneError("scene key 'geometry.device' = 'couette' runs on one MPI rank only "
+                             "for now (Newton fails to converge on several)")
         g, s = scene.geometry, scales.length
         dims = ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=0.0, Ld=0.0)
         h = g.t / scene.mesh.membrane_cells / s * 0.5**scene.mesh.refinement
