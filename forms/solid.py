@@ -51,6 +51,15 @@ def neo_hookean_piola(u, pi, G, isochoric: bool = False):
     return P_elastic - pi * ufl.det(F) * ufl.inv(F).T
 
 
+def saint_venant_kirchhoff_piola(u, mu, lam):
+    """P = dW/dF, W = mu E:E + lam/2 (tr E)^2, E = (F^T F - I)/2 (Green-Lagrange; in plane
+    strain E_zz = 0). Pure displacement: no pressure unknown."""
+    F = ufl.variable(deformation_gradient(u))
+    E = (F.T * F - ufl.Identity(len(u))) / 2
+    energy = mu * ufl.inner(E, E) + lam / 2 * ufl.tr(E) ** 2
+    return ufl.diff(energy, F)
+
+
 def equilibrium(P, psi, dx, pairing: Pairing = Pairing.NOMINAL):
     """Weak static equilibrium Div P = 0: int P : Grad psi (or its transposed pairing)."""
     if pairing is Pairing.CARVALHO:

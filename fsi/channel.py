@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from dolfinx import mesh as dmesh
@@ -16,6 +16,9 @@ from geometry import (
     build_channel_2d,
     build_couette_2d,
     build_membrane_3d,
+    build_turek_hron,
+    TurekHronDims,
+    TurekHronSizing,
 )
 from fsi.physics import Scales
 from fsi.scene import Scene, SceneError
@@ -28,6 +31,8 @@ class ChannelDomain:
     removed_downstream: float
     mesh: MeshResult
     device: str = "channel"  # geometry.device
+    probes: dict = field(default_factory=dict)  # name -> reference point (scaled) reported
+    profile: bool = True  # the wetted wall is a membrane whose deflection profile is reported
 
 
 def channel_dims(scene: Scene, scales: Scales) -> tuple[ChannelDims, float, float]:
@@ -61,6 +66,8 @@ def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
         mesh = build_membrane_3d(dims.L, g.W / s, dims.t, min(g.L, g.W) / s / m.plane_cells * f,
                                  m.membrane_cells * 2**m.refinement, comm)
         return ChannelDomain(dims, 0.0, 0.0, mesh, "membrane-3d")
+    if scene.geometry.device == "turek-hron":
+        return turek_hron_domain(scene, scales, comm)
     if scene.geometry.device == "couette":
         if comm.size > 1:  # measured: Newton does not converge on 2 ranks (cause not found)
             raise SceneError("scene key 'geometry.device' = 'couette' runs on one MPI rank only "
@@ -73,6 +80,24 @@ def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
     dims, up, down = channel_dims(scene, scales)
     result = build_channel_2d(dims, channel_sizing(scene, scales), comm)
     return ChannelDomain(dims, up, down, result)
+
+
+def turek_hron_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
+    """The benchmark's geometry: mesh.membrane_cells cells across the flag (and that size on
+    the cylinder), mesh.fluid_cells across the channel far from them."""
+    m, s = scene.mesh, scales.length
+    d = TurekHronDims().scaled(s)
+    f = 0.5**m.refinement
+    h = d.flag_thickness / m.membrane_cells * f
+    sizing = TurekHronSizing(h_flag=h, h_cylinder=h, h_far=d.height / m.fluid_cells * f,
+                             grading=TUREK_HRON_GRADING / s)
+    dims = ChannelDims(H=d.height, L=d.length, t=d.flag_thickness, Lu=0.0, Ld=0.0)
+    return ChannelDomain(dims, 0.0, 0.0, build_turek_hron(d, sizing, comm), "turek-hron",
+                         probes={"A": d.point_a}, profile=False)
+
+
+# Distance (m) over which the Turek-Hron mesh grows from the flag's cell size to the far one.
+TUREK_HRON_GRADING = 0.1
 
 
 def restrict(result: MeshResult, cell_marker: Marker) -> MeshResult:

@@ -102,11 +102,10 @@ def main(argv: list[str] | None = None) -> int:
         if MPI.COMM_WORLD.rank == 0:
             print(f"fsi: error: {err} (results so far in {out})", file=sys.stderr)
         return 1
-    log.info("max deflection %.6g m, min gap %.6g m, pressure drop %.6g Pa, flow rate %.6g "
-             "m^2/s; %d dofs, %d Newton iterations, %.2f s. Results in %s",
-             summary["max_deflection"], summary["min_gap"], summary["pressure_drop"],
-             summary["flow_rate"], summary["dofs"], summary["newton_iterations"],
-             summary["wall_time_s"], out)
+    from fsi.observables import headline
+
+    log.info("%s; %d dofs, %d Newton iterations, %.2f s. Results in %s", headline(summary),
+             summary["dofs"], summary["newton_iterations"], summary["wall_time_s"], out)
     return 0
 
 

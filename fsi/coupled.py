@@ -6,7 +6,8 @@ the solid, mesh in the fluid), solid pressure pi (P1). Rows:
       the interface makes the traction balance exact without an interface integral.
   q   (tests p): continuity in the fluid.
   phi (tests u): mesh motion in the fluid + steady kinematics (v = 0) in the solid.
-  r   (tests pi): incompressibility J = 1 in the solid (or J - 1 = -pi/kappa).
+  r   (tests pi): incompressibility J = 1 in the solid (or J - 1 = -pi/kappa); absent for a
+      Saint Venant-Kirchhoff wall, which has no pressure unknown.
 p on solid-only dofs and pi on fluid-only dofs are fixed to 0. Where the membrane is clamped,
 u = 0 and v = 0 (otherwise those psi-rows would have no unknown of their own).
 """
@@ -18,6 +19,7 @@ import ufl
 from dolfinx import fem
 
 from forms import fluid, loads, mesh_motion, solid
+from fsi import walls
 from fsi.discretisation import Discretisation
 from fsi.spaces import (
     boundary_condition,
@@ -44,11 +46,10 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     result = domain.mesh
     msh = result.mesh
     c = coefficients
-    W = mixed_space(msh, [p2_vector(msh), p1(msh), p2_vector(msh), p1(msh)])
-    w = ufl.TestFunction(W)
+    mixed = walls.has_pressure(scene)
+    W = mixed_space(msh, [p2_vector(msh), p1(msh), p2_vector(msh)] + ([p1(msh)] * mixed))
     state = fem.Function(W)
-    v, p, u, pi = ufl.split(state)
-    psi, q, phi, r = ufl.split(w)
+    (v, p, u, pi), (psi, q, phi, r) = walls.split_state(state, ufl.TestFunction(W), scene)
     dx, ds = measures(result, scene.solver.quadrature_degree)
     dxF, dxS = dx(Marker.FLUID), dx(Marker.SOLID)
 
@@ -56,16 +57,20 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     # and continuity is weighted alike, so the Stokes block keeps its balance however small
     # the viscous stress is next to the solid's G (eta = 0.001 Pa s gives eta_hat ~ 1e-8).
     p_unit = float(c.eta.value)
-    R = fluid.viscous_momentum(v, p_unit * p, psi, u, c.eta, dxF)
-    if physics.convection:
-        R += fluid.convection(v, psi, u, c.rho, dxF)
-    R += fluid.continuity(v, p_unit * q, u, dxF)
+
+    def momentum(test):
+        R = fluid.viscous_momentum(v, p_unit * p, test, u, c.eta, dxF)
+        if physics.convection:
+            R += fluid.convection(v, test, u, c.rho, dxF)
+        return R
+
+    R = momentum(psi) + fluid.continuity(v, p_unit * q, u, dxF)
     n = ufl.FacetNormal(msh)
     p_out = c.poiseuille_drop(domain.removed_downstream)
     R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
 
     # Mesh motion in the fluid.
-    area = reference_cell_area(scene, scales)
+    area = reference_cell_area(scene, domain)
     k = scene.solver.mesh_weight * area * mesh_motion.jacobian_stiffening(
         msh, area, scene.solver.stiffening
     )
@@ -78,32 +83,31 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
         R += mesh_motion.laplace(u, phi, k, dxF)
 
     # Solid.
-    pairing = solid.Pairing(scene.wall.formulation)
-    P = solid.neo_hookean_piola(u, pi, c.G, isochoric=c.compliance is not None)
-    R += solid.equilibrium(P, psi, dxS, pairing)
-    R += solid.volume_constraint(u, pi, r, dxS, c.compliance)
+    R += walls.wall_residual(u, pi, psi, r, c, scene, dxS)
     R += solid.steady_kinematics(v, phi, dxS)
     R += loads.follower_pressure(u, psi, c.pe_load, n, ds(Marker.TOP))
 
-    Wv, Wp, Wu, Wpi = (W.sub(i) for i in range(4))
+    Wv, Wp, Wu = (W.sub(i) for i in range(3))
     if domain.device == "couette":
         bcs = couette_conditions(W, result, c, domain, scene)
     else:
+        rigid = [Marker.WALL, Marker.OBSTACLE, Marker.CLAMP]
         bcs = [
-            boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c)),
-            boundary_condition(Wv, result, [Marker.WALL, Marker.CLAMP]),
-            boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET, Marker.WALL,
-                                            Marker.CLAMP]),
+            boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c, result)),
+            boundary_condition(Wv, result, rigid),
+            boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET] + rigid),
         ]
-    bcs += [
-        pin_dofs_outside(Wp, result, inside=Marker.FLUID, outside=Marker.SOLID),
-        pin_dofs_outside(Wpi, result, inside=Marker.SOLID, outside=Marker.FLUID),
-    ]
+    bcs.append(pin_dofs_outside(Wp, result, inside=Marker.FLUID, outside=Marker.SOLID))
+    if mixed:
+        bcs.append(pin_dofs_outside(W.sub(3), result, inside=Marker.SOLID,
+                                    outside=Marker.FLUID))
+    parts = {"velocity": 0, "pressure": 1, "displacement": 2}
+    if mixed:
+        parts["solid_pressure"] = 3
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
-        bcs=bcs, coefficients=c,
-        parts={"velocity": 0, "pressure": 1, "displacement": 2, "solid_pressure": 3},
-        displacement=u, pressure_unit=p_unit,
+        bcs=bcs, coefficients=c, parts=parts, displacement=u, pressure_unit=p_unit,
+        momentum=momentum,
     )
 
 
@@ -136,7 +140,7 @@ def couette_conditions(W, result, c, domain, scene) -> list:
     return bcs
 
 
-def reference_cell_area(scene, scales) -> float:
-    """The area scale of the membrane cells (scaled units)."""
-    h = scene.geometry.t / scene.mesh.membrane_cells / scales.length * 0.5**scene.mesh.refinement
+def reference_cell_area(scene, domain) -> float:
+    """The area scale of the wall's cells (scaled units): its thickness over membrane_cells."""
+    h = domain.dims.t / scene.mesh.membrane_cells * 0.5**scene.mesh.refinement
     return h * h

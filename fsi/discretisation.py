@@ -31,6 +31,8 @@ class Discretisation:
     displacement: Optional[ufl.core.expr.Expr] = None  # u as a UFL expression (or None)
     pressure_unit: float = 1.0  # the fluid pressure unknown is in units of this (scaled) stress
     compiled: dict = field(default_factory=dict)  # forms of the observables, compiled once
+    # The fluid's momentum residual as a function of its test function (forces), or None.
+    momentum: Optional[Callable] = None
 
     def part(self, name: str) -> Optional[fem.Function]:
         i = self.parts.get(name)

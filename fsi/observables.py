@@ -8,6 +8,7 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
+from fsi import forces
 from fsi.discretisation import Discretisation
 from fsi.spaces import facets
 from geometry import Marker
@@ -33,7 +34,7 @@ def membrane_profile(disc: Discretisation) -> tuple[np.ndarray, np.ndarray]:
     Deflection is positive into the channel (-u_y, in 3D -u_z). X is the reference position (m).
     """
     comm = disc.mesh.mesh.comm
-    if disc.parts.get("displacement") is None:
+    if disc.parts.get("displacement") is None or not disc.domain.profile:
         return np.zeros(0), np.zeros(0)
     X, d = _underside(disc)
     if disc.mesh.mesh.geometry.dim == 3:
@@ -106,21 +107,48 @@ def flow_rate(disc: Discretisation) -> float:
 
 
 def observables(disc: Discretisation) -> dict:
-    X, d = membrane_profile(disc)
-    if disc.mesh.mesh.geometry.dim == 3:  # over the whole plate, not only the centreline
-        dmax = max(max_nodal_deflection(disc), max_deflection(X, d))
-    else:
-        dmax = max_deflection(X, d)
-    H = disc.domain.dims.H * disc.scales.length
+    out = {}
+    if disc.domain.profile:
+        X, d = membrane_profile(disc)
+        if disc.mesh.mesh.geometry.dim == 3:  # over the whole plate, not only the centreline
+            dmax = max(max_nodal_deflection(disc), max_deflection(X, d))
+        else:
+            dmax = max_deflection(X, d)
+        out["max_deflection"] = dmax
+        out["min_gap"] = disc.domain.dims.H * disc.scales.length - dmax
     if "mesh_map" not in disc.compiled:
         disc.compiled["mesh_map"] = disc.mesh_map_fn()
     mesh_map = disc.compiled["mesh_map"]
     min_det, min_quality = mesh_map() if mesh_map is not None else (1.0, 1.0)
-    return {
-        "max_deflection": dmax,
-        "min_gap": H - dmax,
+    out.update({
         "pressure_drop": pressure_drop(disc),
         "flow_rate": flow_rate(disc),
         "min_mesh_jacobian": min_det,
         "min_mesh_quality": min_quality,
-    }
+    })
+    if disc.parts.get("velocity") is not None and forces.has_body(disc):
+        out["drag"], out["lift"] = forces.drag_lift(disc)
+    if disc.parts.get("displacement") is not None:
+        for name, point in disc.domain.probes.items():
+            ux, uy = forces.displacement_at(disc, name, point)[:2]
+            out[f"displacement_{name}_x"], out[f"displacement_{name}_y"] = ux, uy
+    return out
+
+
+# What a one-line report shows, in this order, when the run has it.
+_HEADLINE = [("max_deflection", "max deflection", "m"), ("min_gap", "min gap", "m"),
+             ("pressure_drop", "pressure drop", "Pa"), ("flow_rate", "flow rate", "m^2/s"),
+             ("drag", "drag", "N/m"), ("lift", "lift", "N/m")]
+
+
+def headline(values: dict) -> str:
+    """'max deflection 1.2e-05 m, pressure drop ...' from observables or a summary."""
+    parts = [f"{text} {values[k]:.6g} {unit}" for k, text, unit in _HEADLINE
+             if values.get(k) is not None]
+    for key, v in values.items():
+        if key.startswith("displacement_") and isinstance(v, list):
+            parts.append(f"{key.replace('_', ' ')} ({', '.join(f'{x:.6g}' for x in v)}) m")
+        elif key.startswith("displacement_") and key.endswith("_x"):
+            parts.append(f"{key[:-2].replace('_', ' ')} ({v:.6g}, "
+                         f"{values[key[:-1] + 'y']:.6g}) m")
+    return ", ".join(parts)

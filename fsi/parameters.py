@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Callable
 
+import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
@@ -25,15 +26,16 @@ class Coefficients:
         self.scales = scales
         c = lambda: fem.Constant(mesh, PETSc.ScalarType(0.0))  # noqa: E731
         self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
-        self.p_under = c()
+        self.p_under, self.gravity, self.rho_s = c(), c(), c()
         self.ramp.value = 1.0
         self.nu = scene.wall.poisson_ratio
         # 1/kappa (scaled) of a compressible wall; None keeps the incompressible form exact.
         self.compliance = c() if self.nu < 0.5 else None
+        self.lam = c()  # Lame's first parameter (scaled; Saint Venant-Kirchhoff)
         self._listeners: list[Callable[[], None]] = []
         for key in ("fluid.viscosity", "fluid.density", "wall.youngs_modulus",
                     "load.external_pressure", "load.underside_pressure",
-                    "fluid.inlet_velocity"):
+                    "fluid.inlet_velocity", "load.gravity", "wall.density"):
             self.set(key, scene.get(key))
 
     def on_change(self, listener: Callable[[], None]) -> None:
@@ -50,10 +52,15 @@ class Coefficients:
             self.G.value = shear_modulus(value, self.nu) / s.stress
             if self.compliance is not None:
                 self.compliance.value = 3.0 * (1.0 - 2.0 * self.nu) / value * s.stress
+                self.lam.value = value * self.nu / ((1 + self.nu) * (1 - 2 * self.nu)) / s.stress
         elif key == "load.external_pressure":
             self.pe.value = value / s.stress
         elif key == "load.underside_pressure":
             self.p_under.value = value / s.stress
+        elif key == "load.gravity":
+            self.gravity.value = value * s.length / s.stress
+        elif key == "wall.density":
+            self.rho_s.value = value
         elif key == "fluid.inlet_velocity":
             self.U0.value = value / s.velocity
         elif key == "ramp":
@@ -71,6 +78,11 @@ class Coefficients:
     @property
     def underside_load(self):
         return self.ramp * self.p_under
+
+    def weight(self, dim: int):
+        """The wall's weight per unit reference volume, rho_s g along -y (-z in 3D), ramped."""
+        down = [0.0] * (dim - 1) + [-1.0]
+        return self.ramp * self.rho_s * self.gravity * ufl.as_vector(down)
 
     @property
     def inflow(self):

@@ -1,6 +1,6 @@
 """What a scene needs solved, and the scales the solver works in - decided here, once.
 
-The solver works in scaled units: lengths by H, stresses by the wall's shear modulus G (by the
+The solver works in scaled units: lengths by H (the Turek-Hron cylinder's diameter), stresses by the wall's shear modulus G (by the
 viscous stress eta U/H for a rigid channel), velocities by the largest inlet velocity of the
 run. Scaled Jacobians are well conditioned and the Newton tolerances mean the same in every
 scene.
@@ -22,14 +22,15 @@ class Physics:
     fluid: bool  # velocity and pressure are solved
     solid: bool  # the membrane deforms (displacement, solid pressure, mesh motion)
     convection: bool  # Navier-Stokes rather than Stokes
+    wall: str = "neo-hookean"  # wall.model
 
     @property
     def label(self) -> str:
         if self.fluid and self.solid:
             flow = "navier-stokes" if self.convection else "stokes"
-            return f"fsi ({flow} + neo-hookean, ALE)"
+            return f"fsi ({flow} + {self.wall}, ALE)"
         if self.solid:
-            return "solid only (no flow: the fluid is at rest at the outlet pressure)"
+            return f"solid only, {self.wall} (no flow: the fluid is at rest at the outlet pressure)"
         return f"fluid only, rigid walls ({'navier-stokes' if self.convection else 'stokes'})"
 
 
@@ -48,6 +49,15 @@ def _run_values(scene: Scene, key: str) -> list[float]:
     return values
 
 
+# The Turek & Hron benchmark's length scale: the cylinder's diameter (Re = U D / nu = 20).
+TUREK_HRON_LENGTH = 0.1
+
+
+def characteristic_length(scene: Scene) -> float:
+    """The length of the Reynolds number and of the scaled units: H, or the benchmark's D."""
+    return TUREK_HRON_LENGTH if scene.geometry.device == "turek-hron" else scene.geometry.H
+
+
 def choose_physics(scene: Scene) -> Physics:
     solid = scene.wall.model != "rigid"
     fluid = max(_run_values(scene, "fluid.inlet_velocity")) > 0
@@ -56,7 +66,7 @@ def choose_physics(scene: Scene) -> Physics:
     mode = scene.fluid.convection
     if mode == "auto":
         reynolds = max(
-            rho * u * scene.geometry.H / eta
+            rho * u * characteristic_length(scene) / eta
             for rho in _run_values(scene, "fluid.density")
             for u in _run_values(scene, "fluid.inlet_velocity")
             for eta in _run_values(scene, "fluid.viscosity")
@@ -64,11 +74,11 @@ def choose_physics(scene: Scene) -> Physics:
         convection = fluid and reynolds >= STOKES_REYNOLDS
     else:
         convection = fluid and mode == "on"
-    return Physics(fluid=fluid, solid=solid, convection=convection)
+    return Physics(fluid=fluid, solid=solid, convection=convection, wall=scene.wall.model)
 
 
 def choose_scales(scene: Scene, physics: Physics) -> Scales:
-    H = scene.geometry.H
+    H = characteristic_length(scene)
     velocity = max(_run_values(scene, "fluid.inlet_velocity")) or 1.0
     if physics.solid:
         stress = scene.wall.youngs_modulus / (2.0 * (1.0 + scene.wall.poisson_ratio))

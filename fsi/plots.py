@@ -67,8 +67,15 @@ def plot_results(folder: Path) -> list[Path]:
         X, d = read_profile(path)
         label = f"{key} = {rows[k]['value']:g}" if key and k < len(rows) else ""
         curves.append((label, X, d))
-    if not curves or not len(curves[-1][1]):
-        return written
+    if curves and len(curves[-1][1]):
+        written += _profiles(plt, folder, curves, key)
+    if len(rows) > 1:
+        written.append(_sweep(plt, folder, rows, key))
+    return written
+
+
+def _profiles(plt, folder: Path, curves, key: str) -> list[Path]:
+    written = []
     label, X, d = curves[-1]
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     profile_axes(ax, [curves[-1]])
@@ -88,18 +95,23 @@ def plot_results(folder: Path) -> list[Path]:
         _save(fig, folder / "profiles.png")
         plt.close(fig)
         written.append(folder / "profiles.png")
-    if len(rows) > 1:
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(8.0, 3.4))
-        v = [r["value"] for r in rows]
-        a1.plot(v, [r["max_deflection"] * 1e6 for r in rows], "o-")
-        a1.set_ylabel("max deflection [µm]")
-        a2.plot(v, [r["pressure_drop"] for r in rows], "o-")
-        a2.set_ylabel("pressure drop [Pa]")
-        for a in (a1, a2):
-            a.set_xlabel(key)
-            a.grid(alpha=0.3)
-        fig.tight_layout()
-        _save(fig, folder / "sweep.png")
-        plt.close(fig)
-        written.append(folder / "sweep.png")
     return written
+
+
+def _sweep(plt, folder: Path, rows: list[dict], key: str) -> Path:
+    """Two quantities against the swept value: the deflection and the pressure drop, or for
+    a body in the flow (no membrane), its drag and lift."""
+    shown = ([("max_deflection", "max deflection [µm]", 1e6)] if "max_deflection" in rows[0]
+             else [("drag", "drag [N/m]", 1.0), ("lift", "lift [N/m]", 1.0)])
+    shown = (shown + [("pressure_drop", "pressure drop [Pa]", 1.0)])[:2]
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4))
+    v = [r["value"] for r in rows]
+    for a, (column, text, scale) in zip(axes, shown):
+        a.plot(v, [r[column] * scale for r in rows], "o-")
+        a.set_ylabel(text)
+        a.set_xlabel(key)
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    _save(fig, folder / "sweep.png")
+    plt.close(fig)
+    return folder / "sweep.png"

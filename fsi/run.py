@@ -24,7 +24,7 @@ from fsi.continuation import (
     arclength,
     natural,
 )
-from fsi.observables import membrane_profile, observables
+from fsi.observables import headline, membrane_profile, observables
 from fsi.output import Results, scene_toml
 from fsi.plots import plot_results
 from fsi.parameters import Coefficients
@@ -309,6 +309,10 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         return {
             **{k: last.get(k) for k in ("max_deflection", "min_gap", "pressure_drop",
                                         "flow_rate", "min_mesh_jacobian", "min_mesh_quality")},
+            **{k: last[k] for k in ("drag", "lift") if k in last},
+            **{f"displacement_{name}": [last[f"displacement_{name}_x"],
+                                        last[f"displacement_{name}_y"]]
+               for name in solver.disc.domain.probes if f"displacement_{name}_x" in last},
             "newton_iterations": totals["iterations"],
             "dofs": solver.dofs,
             "wall_time_s": time.perf_counter() - t_start,
@@ -332,7 +336,8 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         k = len(rows)
         rows.append({"value": value, **obs, "newton_iterations": iterations})
         suffix = f"_{k:03d}" if sw.parameter else ""
-        results.write_profile(f"profile{suffix}.csv", X, d)
+        if len(X):
+            results.write_profile(f"profile{suffix}.csv", X, d)
         if write_fields:
             results.write_fields(f"fields{suffix}.bp", disc)
         if sw.parameter:
@@ -342,9 +347,8 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         residual = report.final_residual if report is not None else float("nan")
         where = (f"[{k + 1}/{len(sw.values) if sw.method == 'natural' else '~'}] "
                  f"{sw.parameter} = {value:g}: " if sw.parameter else "")
-        log.info("%smax deflection %.4g m, pressure drop %.4g Pa; %d Newton its, residual "
-                 "%.1e, %.1f s", where, obs["max_deflection"], obs["pressure_drop"], iterations,
-                 residual, time.perf_counter() - t_start)
+        log.info("%s%s; %d Newton its, residual %.1e, %.1f s", where, headline(obs),
+                 iterations, residual, time.perf_counter() - t_start)
 
     try:
         if not sw.parameter:

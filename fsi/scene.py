@@ -109,15 +109,24 @@ class Geometry:
         "channel", "-", "'channel' (a membrane in the top wall of a channel, the paper's "
         "device) or 'couette' (a fluid layer of height H sheared by a lid at inlet_velocity "
         "over a solid layer of thickness t, length L; Lu, Ld unused) or 'membrane-3d' (a "
-        "plate L x W x t clamped on its four sides, pressure on top, no fluid)",
-        _one_of("channel", "couette", "membrane-3d"),
+        "plate L x W x t clamped on its four sides, pressure on top, no fluid) or "
+        "'turek-hron' (Turek & Hron's cylinder and flag; its dimensions are the benchmark's) "
+        "or 'mesh-file' (your own gmsh geometry, geometry.mesh_file)",
+        _one_of("channel", "couette", "membrane-3d", "turek-hron", "mesh-file"),
     )
+    mesh_file: str = param(
+        "", "-", "mesh-file device: a gmsh .geo or .msh file (path relative to the scene "
+        "file) whose physical groups are named by role (README: own geometry)", None,
+    )
+    mesh_unit: float = param(1.0, "m", "mesh-file device: metres per unit of the file's "
+                             "coordinates (1e-6 for a drawing in micrometres)", _positive)
     layer_ends: str = param(
         "free", "-", "couette device: the solid layer's ends 'free' (traction-free) or "
         "'simple-shear' (held at the exact simple shear of an infinite layer)",
         _one_of("free", "simple-shear"),
     )
-    H: float = param(200e-6, "m", "channel height", _positive)
+    H: float = param(200e-6, "m", "channel height (the length scale; for a mesh file, its "
+                     "characteristic height)", _positive)
     L: float = param(1e-3, "m", "membrane length", _positive)
     t: float = param(60e-6, "m", "membrane thickness", _positive)
     W: float = param(3e-3, "m", "membrane width (membrane-3d device only)", _positive)
@@ -150,9 +159,16 @@ class Wall:
         0.5, "-", "Poisson ratio nu: 0.5 incompressible (J = 1), below it a compressible "
         "neo-Hookean wall with bulk modulus E/(3(1 - 2 nu))", _poisson,
     )
+    shear_modulus: float = param(
+        0.0, "Pa", "shear modulus G; if > 0 it sets youngs_modulus = 2 G (1 + nu) (give one "
+        "of the two)", _non_negative,
+    )
+    density: float = param(965.0, "kg/m^3", "wall density (PDMS 965); only its weight "
+                           "under load.gravity acts in a steady state", _positive)
     model: str = param(
-        "neo-hookean", "-", "'neo-hookean' (u-pi mixed; see poisson_ratio) or 'rigid'",
-        _one_of("neo-hookean", "rigid"),
+        "neo-hookean", "-", "'neo-hookean' (u-pi mixed; see poisson_ratio), "
+        "'saint-venant-kirchhoff' (needs poisson_ratio < 0.5) or 'rigid'",
+        _one_of("neo-hookean", "saint-venant-kirchhoff", "rigid"),
     )
     formulation: str = param(
         "FEM-N", "-", "solid weak form: 'FEM-N' (correct) or 'FEM-C' (Carvalho's transpose)",
@@ -167,6 +183,11 @@ class Load:
     underside_pressure: float = param(
         0.0, "Pa", "pressure on the membrane underside, a follower load; only without flow "
         "(with flow the fluid's own pressure acts there)", _non_negative,
+    )
+    gravity: float = param(
+        0.0, "m/s^2", "gravitational acceleration acting on the wall, along -y (-z in 3D); "
+        "the fluid's weight is left out (it only adds a hydrostatic pressure, whose buoyancy "
+        "on the wall is not included)", _non_negative,
     )
 
 
@@ -253,6 +274,8 @@ CONTINUABLE = (
     "fluid.viscosity",
     "fluid.density",
     "wall.youngs_modulus",
+    "load.gravity",
+    "wall.density",
 )
 
 
@@ -267,6 +290,11 @@ class Scene:
     sweep: Sweep = field(default_factory=Sweep)
 
     def __post_init__(self):
+        if self.wall.shear_modulus > 0:  # resolved into youngs_modulus, the key continued
+            E = 2.0 * self.wall.shear_modulus * (1.0 + self.wall.poisson_ratio)
+            object.__setattr__(self, "wall", dataclasses.replace(
+                self.wall, youngs_modulus=E, shear_modulus=0.0))
+        self._check_device()
         sw = self.sweep
         if sw.parameter:
             if sw.parameter not in numeric_keys():
@@ -307,6 +335,23 @@ class Scene:
                 "a scene without flow (fluid.inlet_velocity = 0): with flow the fluid's "
                 "pressure acts on the underside"
             )
+
+    def _check_device(self):
+        g, w = self.geometry, self.wall
+        if w.model == "saint-venant-kirchhoff" and w.poisson_ratio >= 0.5:
+            raise SceneError(f"scene key 'wall.poisson_ratio' = {w.poisson_ratio!r} must be "
+                             "< 0.5 for wall.model = 'saint-venant-kirchhoff' (no volume "
+                             "constraint: its bulk modulus would be infinite)")
+        if g.device == "turek-hron":
+            defaults = Geometry()
+            for name in ("H", "L", "t", "Lu", "Ld"):
+                if getattr(g, name) != getattr(defaults, name):
+                    raise SceneError(
+                        f"scene key 'geometry.{name}' = {getattr(g, name)!r} is not used by "
+                        "the turek-hron device (its dimensions are the benchmark's); remove it")
+        if (g.device == "mesh-file") != bool(g.mesh_file):
+            raise SceneError(f"scene key 'geometry.mesh_file' = {g.mesh_file!r} goes with "
+                             "geometry.device = 'mesh-file' (and that device needs a file)")
 
     def get(self, key: str):
         section, name = split_key(key)
@@ -388,9 +433,31 @@ def load(path: str | Path, overrides: list[str] = ()) -> Scene:
         raise SceneError(f"scene file '{path}' does not exist") from None
     except tomllib.TOMLDecodeError as err:
         raise SceneError(f"scene file '{path}' is not valid TOML: {err}") from None
+    wall = data.get("wall", {}) if isinstance(data.get("wall"), dict) else {}
+    if "shear_modulus" in wall and ("youngs_modulus" in wall or "youngs_modulus_from" in wall):
+        raise SceneError(f"scene key 'wall.shear_modulus' = {wall['shear_modulus']!r} given "
+                         "with wall.youngs_modulus: give one of the two")
     scene = from_dict(data)
     scene = apply_overrides(scene, dict(parse_override(o) for o in overrides))
+    scene = mesh_file_from(scene, path.parent)
     return modulus_from_indentation(scene, path.parent)
+
+
+def mesh_file_from(scene: Scene, base: Path) -> Scene:
+    """geometry.mesh_file made absolute (it is given relative to the scene file, or to the
+    working directory in a --set override), so the resolved scene runs from anywhere."""
+    source = scene.geometry.mesh_file
+    if not source:
+        return scene
+    path = Path(source) if Path(source).is_absolute() else base / source
+    if not path.is_file() and Path(source).is_file():
+        path = Path(source)
+    if not path.is_file():
+        raise SceneError(f"scene key 'geometry.mesh_file' = {source!r}: no such file")
+    if path.suffix not in (".geo", ".msh"):
+        raise SceneError(f"scene key 'geometry.mesh_file' = {source!r} must be a gmsh .geo "
+                         "or .msh file")
+    return apply_overrides(scene, {"geometry.mesh_file": str(path.resolve())})
 
 
 def modulus_from_indentation(scene: Scene, base: Path) -> Scene:

@@ -11,7 +11,8 @@ import numpy as np
 import ufl
 from dolfinx import fem
 
-from forms import fluid, loads, solid
+from forms import fluid, loads
+from fsi import walls
 from fsi.channel import restrict
 from fsi.discretisation import Discretisation
 from fsi.spaces import boundary_condition, inlet_profile, measures, mixed_space, p1, p2_vector
@@ -29,22 +30,25 @@ def _taylor_hood_on(domain, part: Marker, scene):
 
 
 def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
-    result, W, state, w, dx, ds, n = _taylor_hood_on(domain, Marker.SOLID, scene)
+    result = restrict(domain.mesh, Marker.SOLID)
+    msh = result.mesh
+    mixed = walls.has_pressure(scene)
+    W = mixed_space(msh, [p2_vector(msh)] + [p1(msh)] * mixed)  # one part without pi
+    state = fem.Function(W)
+    dx, ds = measures(result, scene.solver.quadrature_degree)
+    n = ufl.FacetNormal(msh)
     c = coefficients
-    u, pi = ufl.split(state)
-    phi, r = ufl.split(w)
-    P = solid.neo_hookean_piola(u, pi, c.G, isochoric=c.compliance is not None)
-    R = solid.equilibrium(P, phi, dx, solid.Pairing(scene.wall.formulation))
-    R += solid.volume_constraint(u, pi, r, dx, c.compliance)
+    (u, pi), (phi, r) = walls.split_state(state, ufl.TestFunction(W), scene)
+    R = walls.wall_residual(u, pi, phi, r, c, scene, dx)
     R += loads.follower_pressure(u, phi, c.pe_load, n, ds(Marker.TOP))
     if scene.load.underside_pressure or scene.sweep.parameter == "load.underside_pressure":
         # n is the solid's outward normal: on the underside it points into the channel.
         R += loads.follower_pressure(u, phi, c.underside_load, n, ds(Marker.INTERFACE))
     bcs = [boundary_condition(W.sub(0), result, [Marker.CLAMP])]
+    parts = {"displacement": 0, "solid_pressure": 1} if mixed else {"displacement": 0}
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
-        bcs=bcs, coefficients=c, parts={"displacement": 0, "solid_pressure": 1},
-        displacement=u,
+        bcs=bcs, coefficients=c, parts=parts, displacement=u,
     )
 
 
@@ -54,18 +58,22 @@ def build_fluid(domain, coefficients, physics, scales, scene) -> Discretisation:
     v, p = ufl.split(state)
     psi, q = ufl.split(w)
     u = fem.Constant(result.mesh, np.zeros(result.mesh.geometry.dim))  # the mesh does not move
-    R = fluid.viscous_momentum(v, p, psi, u, c.eta, dx)
-    if physics.convection:
-        R += fluid.convection(v, psi, u, c.rho, dx)
-    R += fluid.continuity(v, q, u, dx)
+
+    def momentum(test):
+        R = fluid.viscous_momentum(v, p, test, u, c.eta, dx)
+        if physics.convection:
+            R += fluid.convection(v, test, u, c.rho, dx)
+        return R
+
+    R = momentum(psi) + fluid.continuity(v, q, u, dx)
     p_out = c.poiseuille_drop(domain.removed_downstream)
     R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
     Wv = W.sub(0)
     bcs = [
-        boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c)),
-        boundary_condition(Wv, result, [Marker.WALL, Marker.INTERFACE]),
+        boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c, result)),
+        boundary_condition(Wv, result, [Marker.WALL, Marker.OBSTACLE, Marker.INTERFACE]),
     ]
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
-        bcs=bcs, coefficients=c, parts={"velocity": 0, "pressure": 1},
+        bcs=bcs, coefficients=c, parts={"velocity": 0, "pressure": 1}, momentum=momentum,
     )

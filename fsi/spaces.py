@@ -6,6 +6,8 @@ import basix.ufl
 import numpy as np
 import ufl
 from dolfinx import fem, la
+from dolfinx.mesh import entities_to_geometry
+from mpi4py import MPI
 
 from geometry import Marker, MeshResult
 
@@ -71,12 +73,16 @@ def poiseuille(y):
     return 6.0 * y * (1.0 - y)
 
 
-def inlet_profile(W_sub, coefficients, shape=poiseuille):
+def inlet_profile(W_sub, coefficients, result: MeshResult | None = None, shape=None):
     """The fully developed velocity v_x = U shape(y), U = `coefficients.inflow` (the mean
     inlet velocity of a channel, the lid speed of a Couette cell; shape(1) = 1 for the lid).
+    Without a shape: plane Poiseuille flow across the y-extent of `result`'s INLET facets.
     Re-interpolated whenever a coefficient changes."""
     V, _ = W_sub.collapse()
     g = fem.Function(V)
+    if shape is None:
+        y0, y1 = facet_extent(result, Marker.INLET, axis=1)
+        shape = lambda y: poiseuille((y - y0) / (y1 - y0))  # noqa: E731
 
     def update():
         U = coefficients.inflow_value()
@@ -85,3 +91,18 @@ def inlet_profile(W_sub, coefficients, shape=poiseuille):
     update()
     coefficients.on_change(update)
     return g
+
+
+def facet_extent(result: MeshResult, marker: Marker, axis: int) -> tuple[float, float]:
+    """(min, max) of coordinate `axis` over the vertices of the marked facets, on every rank."""
+    msh = result.mesh
+    found = result.facet_tags.find(marker)
+    # (entities_to_geometry divides by the entity count: a rank without such facets skips it)
+    nodes = entities_to_geometry(msh, msh.topology.dim - 1, found) if len(found) else []
+    x = msh.geometry.x[np.asarray(nodes, dtype=np.int64).reshape(-1), axis]
+    comm = msh.comm
+    lo = comm.allreduce(float(x.min()) if len(x) else np.inf, op=MPI.MIN)
+    hi = comm.allreduce(float(x.max()) if len(x) else -np.inf, op=MPI.MAX)
+    if not hi > lo:
+        raise ValueError(f"the {marker.name.lower()} facets span no extent along axis {axis}")
+    return lo, hi

@@ -10,14 +10,18 @@ from geometry.channel2d import (
 from geometry.couette2d import build_couette_2d
 from geometry.membrane3d import build_membrane_3d
 from geometry.meshing import MeshResult
+from geometry.turek_hron import TurekHronDims, TurekHronSizing, build_turek_hron
 
 __all__ = [
     "ChannelDims",
     "ChannelSizing",
     "Marker",
     "MeshResult",
+    "TurekHronDims",
+    "TurekHronSizing",
     "build_channel_2d",
     "build_couette_2d",
     "build_membrane_3d",
     "build_straight_channel_2d",
+    "build_turek_hron",
 ]

@@ -29,6 +29,7 @@ class Marker(IntEnum):
     TOP = 16  # membrane top, loaded by the external pressure
     LID = 17  # a moving rigid wall (the Couette cell's lid)
     SIDE = 18  # the ends of the Couette cell's solid layer
+    OBSTACLE = 19  # a rigid body in the flow whose drag and lift are reported (a cylinder)
 
 
 @dataclass(frozen=True)

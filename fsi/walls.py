@@ -1,0 +1,39 @@
+"""The wall's constitutive law as the scene asks for it, shared by the coupled and the
+solid-only discretisations."""
+
+from __future__ import annotations
+
+import ufl
+
+from forms import loads, solid
+
+
+def has_pressure(scene) -> bool:
+    """Neo-Hookean walls are u-pi mixed (pi the pressure of J = 1, or kappa (1 - J));
+    Saint Venant-Kirchhoff is pure displacement, so its scenes carry no pi unknown."""
+    return scene.wall.model == "neo-hookean"
+
+
+def wall_residual(u, pi, psi, r, c, scene, dx):
+    """Static equilibrium of the wall under its weight, plus the volume constraint of a
+    mixed law; pi and r are None for a pure-displacement law."""
+    if has_pressure(scene):
+        P = solid.neo_hookean_piola(u, pi, c.G, isochoric=c.compliance is not None)
+        R = solid.equilibrium(P, psi, dx, solid.Pairing(scene.wall.formulation))
+        R += solid.volume_constraint(u, pi, r, dx, c.compliance)
+    else:
+        P = solid.saint_venant_kirchhoff_piola(u, c.G, c.lam)
+        R = solid.equilibrium(P, psi, dx, solid.Pairing(scene.wall.formulation))
+    if scene.load.gravity or scene.sweep.parameter == "load.gravity":
+        R += loads.body_force(c.weight(len(u)), psi, dx)
+    return R
+
+
+def split_state(state, test, scene):
+    """(fields, tests) of a mixed state whose last part is pi when the law has one, with
+    None in pi's place otherwise."""
+    fields, tests = list(ufl.split(state)), list(ufl.split(test))
+    if not has_pressure(scene):
+        fields.append(None)
+        tests.append(None)
+    return fields, tests

@@ -1,0 +1,62 @@
+"""The Turek & Hron (2006) benchmarks at their demo meshes against the published values, and
+drag, lift and the point-A displacement the same on 1 and 2 MPI ranks."""
+
+import json
+import subprocess
+
+import pytest
+from mpi4py import MPI
+
+from fsi import scene as scenes
+from fsi.observables import observables
+from fsi.run import build, solve_scene
+
+from conftest import ROOT, env_for_subprocess
+
+# Turek & Hron 2006 (PHYSICS.md §3) and the issue's tolerances: 1 %, ux(A) of FSI1 3 %.
+REFERENCE = {
+    "csm1": {"displacement_A_x": (-7.187e-3, 0.01), "displacement_A_y": (-6.610e-2, 0.01)},
+    "cfd1": {"drag": (14.29, 0.01), "lift": (1.119, 0.01)},
+    "fsi1": {"displacement_A_x": (2.27e-5, 0.03), "displacement_A_y": (8.209e-4, 0.01),
+             "drag": (14.295, 0.01), "lift": (0.7638, 0.01)},
+}
+
+
+def solved(case: str, **overrides):
+    scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / f"turek_{case}.toml"), overrides)
+    solver = build(scene)
+    solve_scene(solver)
+    return observables(solver.disc)
+
+
+@pytest.mark.parametrize("case", sorted(REFERENCE))
+def test_benchmark_within_published_tolerance(case):
+    values = solved(case)
+    for key, (reference, tolerance) in REFERENCE[case].items():
+        assert values[key] == pytest.approx(reference, rel=tolerance), (key, values[key])
+
+
+def test_saint_venant_kirchhoff_differs_from_neo_hookean():
+    """The law is really switched: at CSM1's finite rotation a compressible neo-Hookean wall of
+    the same G and nu bends differently (but by little: the strains are small)."""
+    coarse = {"mesh.membrane_cells": 4}
+    svk = solved("csm1", **coarse)["displacement_A_y"]
+    nh = solved("csm1", **coarse, **{"wall.model": "neo-hookean"})["displacement_A_y"]
+    assert 1e-4 < abs(nh - svk) / abs(svk) < 0.05
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
+def test_drag_lift_one_and_two_ranks(shared_tmp):
+    """The forces come from the residual, not from an interior-facet integral whose side a
+    partition could pick: 1 and 2 ranks agree."""
+    results = {}
+    for n in (1, 2):
+        out = shared_tmp / f"n{n}"
+        cmd = ["mpirun", "-n", str(n), "fsi", "run", str(ROOT / "demos" / "turek_fsi1.toml"),
+               "--set", "mesh.membrane_cells=4", "--out", str(out), "--quiet", "--no-fields"]
+        subprocess.run(cmd, check=True, env=env_for_subprocess())
+        results[n] = json.loads((out / "summary.json").read_text())
+    for key in ("drag", "lift"):
+        assert results[2][key] == pytest.approx(results[1][key], rel=1e-8), key
+    assert results[2]["displacement_A"] == pytest.approx(results[1]["displacement_A"], rel=1e-7)
+    assert results[1]["lift"] > 0.7  # not the solid-side traction a wrong restriction gives
