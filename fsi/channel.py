@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from dolfinx import mesh as dmesh
@@ -17,10 +18,14 @@ from geometry import (
     build_couette_2d,
     build_membrane_3d,
     build_turek_hron,
+    exporting,
+    MeshFileError,
+    read_mesh_file,
+    roles_present,
     TurekHronDims,
     TurekHronSizing,
 )
-from fsi.physics import Scales
+from fsi.physics import Scales, choose_physics
 from fsi.scene import Scene, SceneError
 
 
@@ -68,6 +73,8 @@ def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
         return ChannelDomain(dims, 0.0, 0.0, mesh, "membrane-3d")
     if scene.geometry.device == "turek-hron":
         return turek_hron_domain(scene, scales, comm)
+    if scene.geometry.device == "mesh-file":
+        return mesh_file_domain(scene, scales, comm)
     if scene.geometry.device == "couette":
         if comm.size > 1:  # measured: Newton does not converge on 2 ranks (cause not found)
             raise SceneError("scene key 'geometry.device' = 'couette' runs on one MPI rank only "
@@ -98,6 +105,60 @@ def turek_hron_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDo
 
 # Distance (m) over which the Turek-Hron mesh grows from the flag's cell size to the far one.
 TUREK_HRON_GRADING = 0.1
+
+
+def mesh_file_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
+    """The user's gmsh file, scaled, with the groups the scene's physics needs checked."""
+    g = scene.geometry
+    key = f"scene key 'geometry.mesh_file' = {g.mesh_file!r}"
+    try:
+        result = read_mesh_file(Path(g.mesh_file), comm)
+    except MeshFileError as err:
+        raise SceneError(f"{key}: {err}") from None
+    result.mesh.geometry.x[:] *= g.mesh_unit / scales.length
+    physics = choose_physics(scene)
+    need = set()
+    if physics.fluid:
+        need |= {"fluid", "inlet", "outlet"}
+    if physics.solid:
+        need |= {"solid", "clamp"}
+    if physics.fluid and physics.solid:
+        need.add("interface")
+    missing = sorted(need - roles_present(result))
+    if missing:
+        raise SceneError(f"{key} has no physical group {', '.join(repr(m) for m in missing)}, "
+                         f"which a scene with {physics.label} needs")
+    if physics.fluid:
+        if result.mesh.geometry.dim != 2:
+            raise SceneError(f"{key}: flow in a 3D mesh file is not supported yet (a 3D file "
+                             "runs the solid alone: fluid.inlet_velocity = 0)")
+        x0, x1 = _extent(result, Marker.INLET, axis=0)
+        y0, y1 = _extent(result, Marker.INLET, axis=1)
+        if x1 - x0 > 1e-6 * (y1 - y0):
+            raise SceneError(f"{key}: the 'inlet' group must be a straight segment x = const "
+                             "(the inflow is plane Poiseuille flow along +x across it)")
+    dims = ChannelDims(H=g.H / scales.length, L=g.L / scales.length, t=g.t / scales.length,
+                       Lu=0.0, Ld=0.0)
+    return ChannelDomain(dims, 0.0, 0.0, result, "mesh-file")
+
+
+def _extent(result, marker, axis):
+    from fsi.spaces import facet_extent
+
+    try:
+        return facet_extent(result, marker, axis)
+    except ValueError:  # no extent along this axis
+        lo = facet_extent(result, marker, 1 - axis)[0] * 0.0
+        return lo, lo
+
+
+def export_mesh(scene: Scene, path: Path, unit: float, comm: MPI.Comm = MPI.COMM_WORLD) -> None:
+    """Write the scene's mesh with role-named groups to a gmsh file, coordinates in units of
+    `unit` metres: a start for a geometry of your own (geometry.device = 'mesh-file',
+    geometry.mesh_unit = unit). gmsh's geometric tolerances are absolute (1e-8), so
+    micrometre-sized devices are built in micrometres, not metres."""
+    with exporting(Path(path)):
+        build_domain(scene, Scales(length=unit, stress=1.0, velocity=1.0), comm)
 
 
 def restrict(result: MeshResult, cell_marker: Marker) -> MeshResult:

@@ -1,5 +1,5 @@
 """The `fsi` command line: `fsi run SCENE.toml [--set key=value ...] [--out DIR]`,
-`fsi plot DIR`, `fsi scene-keys`, `fsi indent CURVE.csv`. Bad input ends with one line naming the key and value, exit code 2; a solve
+`fsi plot DIR`, `fsi scene-keys`, `fsi indent CURVE.csv`, `fsi mesh SCENE.toml --out FILE.msh`. Bad input ends with one line naming the key and value, exit code 2; a solve
 that fails says why, keeps what it computed, and exits with 1."""
 
 from __future__ import annotations
@@ -52,6 +52,14 @@ def _parser() -> argparse.ArgumentParser:
     ind.add_argument("--out", type=Path, default=None,
                      help="JSON result (default: CURVE with .json); a scene can read it "
                      "through wall.youngs_modulus_from")
+    me = sub.add_parser("mesh", help="write a scene's mesh (metres, role-named groups) to a "
+                        "gmsh file, a start for geometry.device = 'mesh-file'")
+    me.add_argument("scene", type=Path, help="scene file (TOML)")
+    me.add_argument("--set", dest="overrides", action="append", default=[],
+                    metavar="KEY=VALUE", help="override a scene key (repeatable)")
+    me.add_argument("--out", type=Path, required=True, help="gmsh file to write (.msh)")
+    me.add_argument("--unit", type=float, default=1e-6,
+                    help="metres per unit of the file's coordinates (default 1e-6: µm)")
     pl = sub.add_parser("plot", help="redraw a results folder's pictures without solving")
     pl.add_argument("folder", type=Path, help="a folder written by `fsi run`")
     return p
@@ -65,6 +73,21 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.command == "indent":
         return _indent(args)
+    if args.command == "mesh":
+        from fsi.channel import export_mesh
+
+        try:
+            if not args.unit > 0:
+                raise scenes.SceneError(f"--unit {args.unit} must be > 0")
+            export_mesh(scenes.load(args.scene, args.overrides), args.out, args.unit)
+        except scenes.SceneError as err:
+            if MPI.COMM_WORLD.rank == 0:
+                print(f"fsi: error: {err}", file=sys.stderr)
+            return 2
+        if MPI.COMM_WORLD.rank == 0:
+            print(f"{args.out} (coordinates in units of {args.unit:g} m: set "
+                  f"geometry.mesh_unit = {args.unit:g})")
+        return 0
     if args.command == "plot":
         if not (args.folder / "summary.json").exists():
             print(f"fsi: error: '{args.folder}' is not a results folder (no summary.json)",

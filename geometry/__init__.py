@@ -9,13 +9,15 @@ from geometry.channel2d import (
 )
 from geometry.couette2d import build_couette_2d
 from geometry.membrane3d import build_membrane_3d
-from geometry.meshing import MeshResult
+from geometry.mesh_file import MeshFileError, read_mesh_file, roles_present
+from geometry.meshing import MeshResult, exporting
 from geometry.turek_hron import TurekHronDims, TurekHronSizing, build_turek_hron
 
 __all__ = [
     "ChannelDims",
     "ChannelSizing",
     "Marker",
+    "MeshFileError",
     "MeshResult",
     "TurekHronDims",
     "TurekHronSizing",
@@ -24,4 +26,7 @@ __all__ = [
     "build_membrane_3d",
     "build_straight_channel_2d",
     "build_turek_hron",
+    "exporting",
+    "read_mesh_file",
+    "roles_present",
 ]

@@ -43,7 +43,7 @@ def build_membrane_3d(L: float, W: float, t: float, h: float, layers: int,
                      + entities((-L / 2, -W / 2, 0, L / 2, -W / 2, t), 2)
                      + entities((-L / 2, W / 2, 0, L / 2, W / 2, t), 2))
             model.addPhysicalGroup(2, top, Marker.TOP, "top")
-            model.addPhysicalGroup(2, bottom, Marker.INTERFACE, "bottom")
+            model.addPhysicalGroup(2, bottom, Marker.INTERFACE, "interface")  # free underside
             model.addPhysicalGroup(2, sides, Marker.CLAMP, "clamp")
             generate_uniform(model, 3, h)
         return to_dolfinx(model, comm, gdim=3)

@@ -48,8 +48,24 @@ def generate_uniform(model: gmsh.model, dim: int, h: float) -> None:
     gmsh.option.setNumber("Mesh.MeshSizeMax", 1e22)
 
 
+_export: list = []  # where `exporting` asked the next meshes to be written (rank 0)
+
+
+@contextlib.contextmanager
+def exporting(path) -> Iterator[None]:
+    """Inside this context, every mesh handed to dolfinx is also written to `path` (gmsh's
+    format by its suffix, e.g. .msh), physical groups and their names included."""
+    _export.append(str(path))
+    try:
+        yield
+    finally:
+        _export.pop()
+
+
 def to_dolfinx(model: gmsh.model, comm: MPI.Comm, gdim: int) -> MeshResult:
     """Distribute the rank-0 gmsh mesh; cells are partitioned with a shared ghost layer."""
+    if _export and comm.rank == 0:
+        gmsh.write(_export[-1])
     partitioner = dmesh.create_cell_partitioner(dmesh.GhostMode.shared_facet)
     msh, cell_tags, facet_tags = gmshio.model_to_mesh(
         model, comm, 0, gdim=gdim, partitioner=partitioner
