@@ -8,8 +8,9 @@ Newton iterations, assembly time, linear-solve time (Newton time less assembly),
 build time, the whole-case wall time, peak memory, and the error of max_deflection against the
 Richardson extrapolation of uniformly refined default meshes computed in the same invocation.
 Timings are medians of repeats (3; 1 for the two largest meshes) after an untimed warm-up solve
-of the same forms on a tiny mesh in the same process, so the JIT cache is warm. It also times a 20-value continuation
-sweep of pe from 0 to 16 kPa and whole `fsi run` commands. Writes bench.json, bench.png and,
+of the same forms on a tiny mesh in the same process, so the JIT cache is warm. It also times a
+20-value continuation sweep of pe from 0 to 16 kPa and whole `fsi run` commands, the 3D membrane
+family, and Turek & Hron FSI1 on five meshes against the published values. Writes bench.json, bench.png and,
 with --docs, the table in docs/performance.md.
 """
 
@@ -82,7 +83,7 @@ def measure(overrides: dict, repeats: int, scene_file: Path = SCENE) -> dict:
                      "assembly_s": p.assembly_time,
                      "linear_s": p.newton_time - p.assembly_time,
                      "newton_iterations": sum(iterations),
-                     "max_deflection": observables(solver.disc)["max_deflection"],
+                     "observables": observables(solver.disc),
                      "dofs": solver.dofs})
         p.destroy()
     timed = runs
@@ -90,7 +91,8 @@ def measure(overrides: dict, repeats: int, scene_file: Path = SCENE) -> dict:
            for k in ("build_s", "solve_s", "wall_s", "assembly_s", "linear_s")}
     return {**med, "warm_up_s": first, "repeats": repeats,
             "newton_iterations": timed[-1]["newton_iterations"],
-            "max_deflection": timed[-1]["max_deflection"], "dofs": timed[-1]["dofs"],
+            "max_deflection": timed[-1]["observables"].get("max_deflection"),
+            "observables": timed[-1]["observables"], "dofs": timed[-1]["dofs"],
             "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 
@@ -118,6 +120,32 @@ FAMILIES = [
     ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS)", MEMBRANE_3D,
      [(f"3D plane cells {n}", {"mesh.plane_cells": n}) for n in (8, 16, 32)]),
 ]
+
+
+# Turek & Hron FSI1 against the published values (PHYSICS.md): (membrane, fluid cells,
+# refinement); the demo mesh is 16/10/0.
+TUREK_FSI1 = ROOT / "demos" / "turek_fsi1.toml"
+TUREK_REFERENCE = {"displacement_A_x": 2.27e-5, "displacement_A_y": 8.209e-4, "drag": 14.295,
+                   "lift": 0.7638}
+TUREK_MESHES = [(4, 10, 0), (8, 10, 0), (16, 10, 0), (16, 20, 0), (8, 20, 1)]
+
+
+def turek_family(repeats: int, meshes=TUREK_MESHES) -> dict:
+    rows = []
+    for m, f, r in meshes:
+        overrides = {"mesh.membrane_cells": m, "mesh.fluid_cells": f, "mesh.refinement": r}
+        case = f"m{m} f{f} r{r}" + (" (demo)" if (m, f, r) == (16, 10, 0) else "")
+        res = _child("case", overrides, repeats if r == 0 and f == 10 else 1, TUREK_FSI1)
+        obs = res["observables"]
+        errors = {k: obs[k] / ref - 1 for k, ref in TUREK_REFERENCE.items()}
+        rows.append({"case": case, "overrides": overrides, **res, "errors": errors,
+                     "error": max(abs(e) for e in errors.values())})
+        print(f"  {case:24s} {res['dofs']:7d} dofs  solve {res['solve_s']:6.2f} s", flush=True)
+    exponent = (math.log(rows[-1]["solve_s"] / rows[0]["solve_s"])
+                / math.log(rows[-1]["dofs"] / rows[0]["dofs"])) if len(rows) > 1 else None
+    return {"family": "Turek & Hron FSI1 (published reference)",
+            "scene": str(TUREK_FSI1.relative_to(ROOT)), "cases": rows,
+            "cost_exponent": exponent}
 
 
 def families(repeats: int) -> list[dict]:
@@ -203,6 +231,9 @@ def main(out: str = "results/bench", docs: str | None = None, smoke: bool = Fals
         times = [r["solve_s"] for r in rows if r["case"] in REFERENCE]
         result["cost_exponent"] = (math.log(times[-1] / times[0]) / math.log(dofs[-1] / dofs[0]))
         result["families"] = families(repeats)
+        result["turek_fsi1"] = turek_family(repeats)
+    else:
+        result["turek_fsi1"] = turek_family(1, TUREK_MESHES[:1])
     (out_dir / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
     _plot(result, out_dir / "bench.png")
     _table(result)
@@ -273,6 +304,20 @@ def _docs(result: dict, path: Path) -> None:
                   f"{fam['observed_order']:.2f}), {fam['reference_max_deflection'] * 1e6:.3f} µm. "
                   f"Cost exponent {fam['cost_exponent']:.2f}; peak memory grows by "
                   f"{fam['memory_per_dof_kb']:.1f} kB per dof."]
+    t = result.get("turek_fsi1")
+    if t:
+        lines += ["", f"**{t['family']}** (`{t['scene']}`; m/f/r = mesh.membrane_cells, "
+                  "mesh.fluid_cells, mesh.refinement):", "",
+                  "| case | dofs | Newton its | solve s | build+solve s | peak MB | ux(A) | "
+                  "uy(A) | drag | lift |", "|---|---|---|---|---|---|---|---|---|---|"]
+        lines += [f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | {r['solve_s']:.2f} "
+                  f"| {r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} | "
+                  + " | ".join(f"{r['errors'][k]:+.2%}" for k in TUREK_REFERENCE) + " |"
+                  for r in t["cases"]]
+        lines += ["", "Errors against Turek & Hron's values: ux(A) 2.27e-5 m, uy(A) 8.209e-4 m, "
+                  f"drag 14.295 N/m, lift 0.7638 N/m. Cost exponent {t['cost_exponent'] or 0:.2f}. "
+                  "Timings as above (warm JIT cache, medians of 3 for f10 r0, single runs "
+                  "otherwise)."]
     begin, end = "<!-- bench:begin -->", "<!-- bench:end -->"
     text = path.read_text() if path.exists() else f"{begin}\n{end}\n"
     head, _, rest = text.partition(begin)

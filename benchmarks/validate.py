@@ -358,7 +358,59 @@ def plate_case(out: Path, quick: bool) -> CaseResult:
                       rate=", ".join(f"{r:.2f}" for r in rates))
 
 
-CASES = {"couette": couette_case, "plate": plate_case, "beam": beam_case, "rigid": rigid_case, "indentation": indentation_case}
+# -- Turek & Hron 2006 (issue of own geometry and benchmarks; PHYSICS.md §3) ---------------
+TUREK = {
+    "csm1": {"displacement_A_x": (-7.187e-3, 0.01), "displacement_A_y": (-6.610e-2, 0.01)},
+    "cfd1": {"drag": (14.29, 0.01), "lift": (1.119, 0.01)},
+    "fsi1": {"displacement_A_x": (2.27e-5, 0.03), "displacement_A_y": (8.209e-4, 0.01),
+             "drag": (14.295, 0.01), "lift": (0.7638, 0.01)},
+}
+TUREK_DEMO_MESH = (16, 10, 0)  # mesh.membrane_cells, mesh.fluid_cells, mesh.refinement
+TUREK_MESHES = [(4, 10, 0), (8, 10, 0), (16, 10, 0), (16, 20, 0), (8, 20, 1)]
+_TUREK_LABEL = {"displacement_A_x": "ux(A) (m)", "displacement_A_y": "uy(A) (m)",
+                "drag": "drag (N/m)", "lift": "lift (N/m)"}
+
+
+def _turek(case: str, mesh) -> tuple[dict, int]:
+    from fsi.observables import observables
+    from fsi.run import build, solve_scene
+
+    m, f, r = mesh
+    solver = build(_scene(f"demos/turek_{case}.toml", {
+        "mesh.membrane_cells": m, "mesh.fluid_cells": f, "mesh.refinement": r}))
+    solve_scene(solver)
+    values, dofs = observables(solver.disc), solver.dofs
+    solver.problem.destroy()
+    return values, dofs
+
+
+def turek_case(out: Path, quick: bool) -> CaseResult:
+    checks, lines = [], []
+    for case in ("csm1",) if quick else ("csm1", "cfd1", "fsi1"):
+        keys = TUREK[case]
+        values, _ = _turek(case, TUREK_DEMO_MESH)
+        checks += [Check(f"{case.upper()} {_TUREK_LABEL[k]}", ref, values[k], tol,
+                         note="demo mesh m16 f10 (demos/turek_*.toml)")
+                   for k, (ref, tol) in keys.items()]
+        if quick:
+            continue
+        lines += [f"\n{case.upper()} on other meshes (m/f/r = mesh.membrane_cells, "
+                  "mesh.fluid_cells, mesh.refinement; error against the reference):\n",
+                  "| mesh | dofs | " + " | ".join(_TUREK_LABEL[k] for k in keys) + " |",
+                  "|---|---|" + "---|" * len(keys)]
+        for mesh in TUREK_MESHES:
+            v, dofs = _turek(case, mesh)
+            lines.append(f"| m{mesh[0]} f{mesh[1]} r{mesh[2]} | {dofs} | " + " | ".join(
+                f"{v[k]:.5g} ({v[k] / ref - 1:+.2%})" for k, (ref, _) in keys.items()) + " |")
+    text = ("Drag and lift are the fluid's momentum residual tested with the unit vector on "
+            "cylinder and flag (no interior-facet restriction, so no partition can pick the "
+            "solid side; 1 and 2 ranks agree to 1e-8 in tests/test_turek_hron.py).\n"
+            + "\n".join(lines))
+    return CaseResult("Turek & Hron 2006: CSM1, CFD1, FSI1", checks, text=text)
+
+
+CASES = {"couette": couette_case, "plate": plate_case, "beam": beam_case, "rigid": rigid_case,
+         "indentation": indentation_case, "turek": turek_case}
 
 
 def markdown(results: list[CaseResult]) -> str:

@@ -28,5 +28,9 @@ def test_bench_smoke(tmp_path):
     coarse, fine = saved["cases"]
     assert coarse["error"] > 0 and fine["error"] == 0  # the smoke reference is the finer one
     assert (tmp_path / "bench.png").stat().st_size > 0
+    turek = saved["turek_fsi1"]["cases"][0]
+    assert set(turek["errors"]) == {"displacement_A_x", "displacement_A_y", "drag", "lift"}
+    assert turek["error"] == max(abs(e) for e in turek["errors"].values()) < 0.02  # coarse
     text = docs.read_text()
     assert "old" not in text and "| m1 f1 c2 |" in text and text.endswith("tail\n")
+    assert "| m4 f10 r0 |" in text
