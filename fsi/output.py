@@ -53,6 +53,13 @@ class Results:
         self.comm = comm
         if comm.rank == 0:
             self.dir.mkdir(parents=True, exist_ok=True)
+            # A run killed while writing leaves its temporary file (never a half-written
+            # result under its final name); the next run in the folder removes it.
+            for stale in self.dir.glob(".*.tmp*"):
+                if stale.is_dir():
+                    shutil.rmtree(stale)
+                else:
+                    stale.unlink()
         comm.barrier()
 
     def write_text(self, name: str, text: str) -> None:

@@ -44,9 +44,11 @@ def test_killed_sweep_resumes_to_the_same_results(shared_tmp):
     proc.wait()
     done = len(rows(cut))
     assert 3 <= done < 10, "the run was not interrupted mid-sweep"
-    assert not list(cut.glob(".*.tmp")), "a half-written file was left behind"
+    # Results are complete under their final names (a temporary one may be left over).
+    assert all(row["max_deflection"] for row in rows(cut))
 
     assert cli.main(["run", SCENE, "--resume", str(cut), *ARGS]) == 0
+    assert not list(cut.glob(".*.tmp*")), "a killed run's temporary file was not cleaned up"
     a, b = rows(whole), rows(cut)
     assert [r["value"] for r in a] == [r["value"] for r in b]
     for ra, rb in zip(a, b):
