@@ -358,6 +358,142 @@ def plate_case(out: Path, quick: bool) -> CaseResult:
                       rate=", ".join(f"{r:.2f}" for r in rates))
 
 
+# -- case 5: Luo & Pedley 1995 membrane; finite-thickness walls extrapolated to t -> 0 ------
+LP1995 = "demos/luo_pedley_1995.toml"
+LP_THICKNESS = (0.01, 0.05, 0.1)  # t / H
+LP_CELL = 2e-4  # m: the cell size along the walls (the membrane's gap is converged to 6 digits)
+
+
+def _solved(scene):
+    from fsi.run import build, solve_scene
+
+    solver = build(scene)
+    solve_scene(solver)
+    return solver
+
+
+def _arc_check() -> Check:
+    """No flow: uniform pressure on a membrane of constant tension bends it into a circular
+    arc of radius T/pe, whose sagitta is exact."""
+    from fsi.observables import observables
+
+    scene = _scene(LP1995, {"fluid.inlet_velocity": 0.0, "load.external_pressure": 1e4,
+                            "geometry.Ld": 0.05})
+    g, T, pe = scene.geometry, scene.wall.tension, scene.load.external_pressure
+    R = T / pe
+    sagitta = R - math.sqrt(R**2 - g.L**2 / 4)
+    solver = _solved(scene)
+    value = observables(solver.disc)["max_deflection"]
+    solver.problem.destroy()
+    return Check("membrane, no flow: sagitta of the circular arc R = T/pe (m)", sagitta, value,
+                 1e-4, note="pe = 10 kPa, T = 675 N/m, L = 5 cm")
+
+
+def _wall_matching_gap(t_over_H: float, target_gap: float):
+    """The finite-thickness incompressible wall of thickness t whose minimum gap is the
+    membrane's: secant iterations on log E, each reached by continuation in E."""
+    from fsi.continuation import StepControl, natural
+    from fsi.observables import observables
+    from fsi.run import ParameterSystem
+
+    H = 0.01
+    t = t_over_H * H
+    E = [3 * 6250.0 / t]  # G ~ T / (4 t strain), strain ~ 8/3 (deflection / L)^2 = 0.027
+    overrides = {"wall.model": "neo-hookean", "geometry.t": t, "wall.youngs_modulus": E[0],
+                 "mesh.membrane_cells": max(1, round(t / LP_CELL))}
+    solver = _solved(_scene(LP1995, overrides))
+    system = ParameterSystem(solver.problem, solver.disc.coefficients, "wall.youngs_modulus")
+    gaps = [observables(solver.disc)["min_gap"]]
+    E.append(E[0] * 1.5)
+    for _ in range(12):
+        natural(system, E[-2], [E[-1]], StepControl(initial_fraction=1.0),
+                name="wall.youngs_modulus")
+        gaps.append(observables(solver.disc)["min_gap"])
+        if abs(gaps[-1] / target_gap - 1) < 1e-5:
+            break
+        # secant in log E (the gap grows with E)
+        slope = (gaps[-1] - gaps[-2]) / (math.log(E[-1]) - math.log(E[-2]))
+        E.append(E[-1] * math.exp((target_gap - gaps[-1]) / slope))
+    return solver, E[-1], gaps[-1]
+
+
+def luo_pedley_1995_case(out: Path, quick: bool) -> CaseResult:
+    from fsi.observables import mean_wall_tension, membrane_profile, observables
+
+    checks = [_arc_check()]
+    if quick:
+        return CaseResult("Luo & Pedley 1995 membrane wall", checks)
+    membrane = _solved(_scene(LP1995, {}))
+    obs = observables(membrane.disc)
+    H = 0.01
+    Xm, dm = membrane_profile(membrane.disc, deformed=True)
+    checks.append(Check("membrane model: minimum gap h/H", 0.125, obs["min_gap"] / H, 0.004,
+                        note="published h/H = 0.125 (3 digits: ±0.4 %); lengths 5H, 5H, 30H "
+                        "assumed as in Luo & Pedley 2007"))
+    ld = {}
+    for Ld in (5, 10, 20):
+        solver = _solved(_scene(LP1995, {"geometry.Ld": Ld * H}))
+        ld[Ld] = observables(solver.disc)["min_gap"] / H
+        solver.problem.destroy()
+    lengths = sorted(ld)
+    bracket = [(a, b) for a, b in zip(lengths, lengths[1:])
+               if (ld[a] - 0.125) * (ld[b] - 0.125) <= 0]
+    met = (f"the published value lies between Ld = {bracket[0][0]} H and {bracket[0][1]} H"
+           if bracket else "the published value is outside this range")
+    rows, shapes, tensions = [], [], []
+    for k in LP_THICKNESS:
+        solver, E, gap = _wall_matching_gap(k, obs["min_gap"])
+        X, d = membrane_profile(solver.disc, deformed=True)  # the wall's points move along x
+        shapes.append(np.interp(Xm, X, d))
+        tensions.append(mean_wall_tension(solver.disc))
+        rows.append(f"| {k:g} H | {E:.4g} | {E / 3:.4g} | {gap / H:.5f} | {tensions[-1]:.2f} |")
+        solver.problem.destroy()
+    t = np.asarray(LP_THICKNESS)
+    at_zero = lambda values: float(np.polyval(np.polyfit(t, values, 2), 0.0))  # noqa: E731
+    shape0 = np.array([at_zero([s[i] for s in shapes]) for i in range(len(Xm))])
+    T0 = at_zero(tensions)
+    checks.append(Check("finite walls, t -> 0: largest shape difference from the membrane / H",
+                        0.0, float(np.max(np.abs(shape0 - dm))) / H, 0.02, relative=False,
+                        note="quadratic extrapolation in t through t = 0.01H, 0.05H, 0.1H"))
+    checks.append(Check("finite walls, t -> 0: mean tension (N/m) against the membrane's",
+                        obs["mean_tension"], T0, 0.03))
+    checks.append(Check("finite walls, t -> 0: mean tension (N/m) against T = 675 N/m", 675.0,
+                        T0, 0.03))
+    _plot_lp1995(out / "luo_pedley_1995.png", Xm, dm, shapes, shape0, H)
+    text = ("Each finite-thickness wall (incompressible neo-Hookean, the same fluid mesh) has "
+            "its Young's modulus found by secant iterations, continued in E, so that its "
+            "minimum gap is the membrane model's "
+            f"({obs['min_gap'] / H:.5f} H); membrane model mean tension "
+            f"{obs['mean_tension']:.2f} N/m, pressure drop {obs['pressure_drop']:.1f} Pa. "
+            "The membrane's gap depends on the downstream length, which sets the pressure "
+            "under it (h/H with Ld = " + ", ".join(f"{k} H: {v:.4f}" for k, v in ld.items())
+            + f"; 30 H is assumed above): {met}.\n\n"
+            "| t | E (Pa) | G (Pa) | h/H | mean tension (N/m) |\n|---|---|---|---|---|\n"
+            + "\n".join(rows) + f"\n| t → 0 (extrapolated) | | | | {T0:.2f} |")
+    return CaseResult("Luo & Pedley 1995 membrane wall, and finite walls as t → 0", checks,
+                      text=text, figures=("luo_pedley_1995.png",))
+
+
+def _plot_lp1995(path: Path, X, dm, shapes, shape0, H) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for k, d in zip(LP_THICKNESS, shapes):
+        ax.plot(X / H, 1 - d / H, lw=0.8, label=f"t = {k:g} H")
+    ax.plot(X / H, 1 - shape0 / H, "k--", label="extrapolated to t = 0")
+    ax.plot(X / H, 1 - dm / H, "r:", lw=2, label="membrane model")
+    ax.set_xlabel("x / H")
+    ax.set_ylabel("wall position y / H")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
 # -- Turek & Hron 2006 (issue of own geometry and benchmarks; PHYSICS.md §3) ---------------
 TUREK = {
     "csm1": {"displacement_A_x": (-7.187e-3, 0.01), "displacement_A_y": (-6.610e-2, 0.01)},
@@ -410,7 +546,8 @@ def turek_case(out: Path, quick: bool) -> CaseResult:
 
 
 CASES = {"couette": couette_case, "plate": plate_case, "beam": beam_case, "rigid": rigid_case,
-         "indentation": indentation_case, "turek": turek_case}
+         "indentation": indentation_case, "turek": turek_case,
+         "lp1995": luo_pedley_1995_case}
 
 
 def markdown(results: list[CaseResult]) -> str:

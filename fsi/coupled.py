@@ -57,30 +57,9 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     # and continuity is weighted alike, so the Stokes block keeps its balance however small
     # the viscous stress is next to the solid's G (eta = 0.001 Pa s gives eta_hat ~ 1e-8).
     p_unit = float(c.eta.value)
-
-    def momentum(test):
-        R = fluid.viscous_momentum(v, p_unit * p, test, u, c.eta, dxF)
-        if physics.convection:
-            R += fluid.convection(v, test, u, c.rho, dxF)
-        return R
-
-    R = momentum(psi) + fluid.continuity(v, p_unit * q, u, dxF)
     n = ufl.FacetNormal(msh)
-    p_out = c.poiseuille_drop(domain.removed_downstream)
-    R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
-
-    # Mesh motion in the fluid.
-    area = reference_cell_area(scene, domain)
-    k = scene.solver.mesh_weight * area * mesh_motion.jacobian_stiffening(
-        msh, area, scene.solver.stiffening
-    )
-    law = scene.solver.mesh_motion
-    if law == "hyperelastic":
-        R += mesh_motion.hyperelastic(u, phi, k, MESH_POISSON_RATIO, dxF)
-    elif law == "elastic":
-        R += mesh_motion.linear_elastic(u, phi, k, MESH_POISSON_RATIO, dxF)
-    else:
-        R += mesh_motion.laplace(u, phi, k, dxF)
+    R, momentum = fluid_rows(v, p, psi, q, u, c, physics, domain, dxF, ds, n, p_unit)
+    R += mesh_motion_rows(u, phi, msh, scene, domain, dxF)
 
     # Solid.
     R += walls.wall_residual(u, pi, psi, r, c, scene, dxS)
@@ -138,6 +117,37 @@ def couette_conditions(W, result, c, domain, scene) -> list:
         bcs += [boundary_condition(Wu, result, [Marker.SIDE], held),
                 boundary_condition(Wv, result, [Marker.SIDE])]
     return bcs
+
+
+def fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n, p_unit=1.0):
+    """ALE Navier-Stokes (or Stokes) on dx with the fully developed outflow on ds(OUTLET);
+    the pressure unknown is in units of p_unit. Returns (residual, momentum), momentum(test)
+    being the momentum residual for another test function (drag and lift)."""
+
+    def momentum(test):
+        R = fluid.viscous_momentum(v, p_unit * p, test, u, c.eta, dx)
+        if physics.convection:
+            R += fluid.convection(v, test, u, c.rho, dx)
+        return R
+
+    R = momentum(psi) + fluid.continuity(v, p_unit * q, u, dx)
+    p_out = c.poiseuille_drop(domain.removed_downstream)
+    return R + fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET)), momentum
+
+
+def mesh_motion_rows(u, phi, msh, scene, domain, dx):
+    """The pseudo-solid extension of the wall's displacement into the fluid (on dx), weighted
+    by solver.mesh_weight times the wall's cell area."""
+    area = reference_cell_area(scene, domain)
+    k = scene.solver.mesh_weight * area * mesh_motion.jacobian_stiffening(
+        msh, area, scene.solver.stiffening
+    )
+    law = scene.solver.mesh_motion
+    if law == "hyperelastic":
+        return mesh_motion.hyperelastic(u, phi, k, MESH_POISSON_RATIO, dx)
+    if law == "elastic":
+        return mesh_motion.linear_elastic(u, phi, k, MESH_POISSON_RATIO, dx)
+    return mesh_motion.laplace(u, phi, k, dx)
 
 
 def reference_cell_area(scene, domain) -> float:

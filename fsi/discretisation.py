@@ -33,6 +33,14 @@ class Discretisation:
     compiled: dict = field(default_factory=dict)  # forms of the observables, compiled once
     # The fluid's momentum residual as a function of its test function (forces), or None.
     momentum: Optional[Callable] = None
+    # Sets the parts of the rest state that are not zero (a membrane's tension), or None.
+    rest: Optional[Callable[[fem.Function], None]] = None
+
+    def set_rest(self) -> None:
+        """The state at rest: no load, no flow, no deformation."""
+        self.state.x.array[:] = 0.0
+        if self.rest is not None:
+            self.rest(self.state)
 
     def part(self, name: str) -> Optional[fem.Function]:
         i = self.parts.get(name)
@@ -80,8 +88,10 @@ class Discretisation:
 def build(domain: ChannelDomain, coefficients: Coefficients, physics: Physics, scales: Scales,
           scene) -> Discretisation:
     """The discretisation for the physics the scene needs (see fsi.physics)."""
-    from fsi import coupled, single
+    from fsi import coupled, membrane, single
 
+    if scene.wall.model == "membrane":
+        return membrane.build(domain, coefficients, physics, scales, scene)
     if physics.fluid and physics.solid:
         return coupled.build(domain, coefficients, physics, scales, scene)
     if physics.solid:

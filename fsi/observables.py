@@ -27,16 +27,30 @@ def _underside(disc: Discretisation):
     return V.tabulate_dof_coordinates()[dofs], -uz.x.array[dofs]
 
 
-def membrane_profile(disc: Discretisation) -> tuple[np.ndarray, np.ndarray]:
+def _underside_ux(disc: Discretisation) -> np.ndarray:
+    """u_x (scaled) at the same nodes, in the same order, as `_underside`."""
+    ux = disc.state.sub(disc.parts["displacement"]).sub(0).collapse()
+    V = ux.function_space
+    fdim = disc.mesh.mesh.topology.dim - 1
+    dofs = fem.locate_dofs_topological(V, fdim, facets(disc.mesh, Marker.INTERFACE))
+    return ux.x.array[dofs[dofs < V.dofmap.index_map.size_local]]
+
+
+def membrane_profile(disc: Discretisation, deformed: bool = False
+                     ) -> tuple[np.ndarray, np.ndarray]:
     """(X, deflection) of the membrane underside at its P2 nodes, sorted by X, on every rank
     (in 3D along the centreline y = 0).
 
-    Deflection is positive into the channel (-u_y, in 3D -u_z). X is the reference position (m).
+    Deflection is positive into the channel (-u_y, in 3D -u_z). X is the reference position (m),
+    or with deformed=True the deformed one, X + u_x (the shape a picture shows).
     """
     comm = disc.mesh.mesh.comm
     if disc.parts.get("displacement") is None or not disc.domain.profile:
         return np.zeros(0), np.zeros(0)
     X, d = _underside(disc)
+    if deformed:
+        X = X.copy()
+        X[:, 0] += _underside_ux(disc)
     if disc.mesh.mesh.geometry.dim == 3:
         on_line = np.abs(X[:, 1]) <= 1e-9 * max(np.abs(X).max(), 1.0)
         X, d = X[on_line], d[on_line]
@@ -126,6 +140,8 @@ def observables(disc: Discretisation) -> dict:
         "min_mesh_jacobian": min_det,
         "min_mesh_quality": min_quality,
     })
+    if disc.parts.get("tension") is not None:
+        out["mean_tension"] = mean_membrane_tension(disc)
     if disc.parts.get("velocity") is not None and forces.has_body(disc):
         out["drag"], out["lift"] = forces.drag_lift(disc)
     if disc.parts.get("displacement") is not None:
@@ -135,10 +151,56 @@ def observables(disc: Discretisation) -> dict:
     return out
 
 
+def _stretch(disc: Discretisation):
+    """(|F T0|, ds on the membrane): the deformed length element of the membrane boundary."""
+    from forms.membrane import deformed_tangent, tangent
+
+    msh = disc.mesh.mesh
+    u = ufl.split(disc.state)[disc.parts["displacement"]]
+    ds = ufl.Measure("ds", domain=msh, subdomain_data=disc.mesh.facet_tags)
+    return deformed_tangent(u, tangent(ufl.FacetNormal(msh)))[1], ds(Marker.INTERFACE)
+
+
+def mean_membrane_tension(disc: Discretisation) -> float:
+    """The membrane model's tension averaged over its deformed length (N/m)."""
+    T = ufl.split(disc.state)[disc.parts["tension"]]
+    stretch, ds = _stretch(disc)
+    length = _integral(disc, "membrane_length", lambda: stretch * ds)
+    total = _integral(disc, "membrane_tension", lambda: T * stretch * ds)
+    return total / length * disc.scales.stress * disc.scales.length
+
+
+def mean_wall_tension(disc: Discretisation) -> float:
+    """A finite-thickness incompressible wall's tension averaged along it (N/m): the stress
+    along the deformed x-direction, tau . sigma tau, integrated over the deformed wall and
+    divided by the deformed length of its underside."""
+    from forms.membrane import deformed_tangent
+    from forms.solid import incompressible_neo_hookean_cauchy
+
+    fields = ufl.split(disc.state)
+    u, pi = fields[disc.parts["displacement"]], fields[disc.parts["solid_pressure"]]
+    msh = disc.mesh.mesh
+    dx = ufl.Measure("dx", domain=msh, subdomain_data=disc.mesh.cell_tags)
+    tau, _ = deformed_tangent(u, ufl.as_vector([1.0, 0.0]))
+    sigma = incompressible_neo_hookean_cauchy(u, pi, disc.coefficients.G)
+    J = ufl.det(ufl.Identity(2) + ufl.grad(u))
+    total = _integral(disc, "wall_tension",
+                      lambda: ufl.dot(tau, sigma * tau) * J * dx(Marker.SOLID))
+    # The underside is an interior facet here; its length element |F T0| is a tangential
+    # derivative of the continuous u, the same from either side, so the '+' side is safe.
+    dS = ufl.Measure("dS", domain=msh, subdomain_data=disc.mesh.facet_tags)
+    T0 = ufl.as_vector([1.0, 0.0])
+    length = _integral(disc, "wall_length", lambda: ufl.sqrt(ufl.dot(
+        (ufl.Identity(2) + ufl.grad(u))("+") * T0, (ufl.Identity(2) + ufl.grad(u))("+") * T0))
+        * dS(Marker.INTERFACE))
+    return total / length * disc.scales.stress * disc.scales.length
+
+
 # What a one-line report shows, in this order, when the run has it.
 _HEADLINE = [("max_deflection", "max deflection", "m"), ("min_gap", "min gap", "m"),
              ("pressure_drop", "pressure drop", "Pa"), ("flow_rate", "flow rate", "m^2/s"),
-             ("drag", "drag", "N/m"), ("lift", "lift", "N/m")]
+             ("drag", "drag", "N/m"), ("lift", "lift", "N/m"),
+             ("mean_tension", "mean tension", "N/m")]
 
 
 def headline(values: dict) -> str:

@@ -26,7 +26,7 @@ class Coefficients:
         self.scales = scales
         c = lambda: fem.Constant(mesh, PETSc.ScalarType(0.0))  # noqa: E731
         self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
-        self.p_under, self.gravity, self.rho_s = c(), c(), c()
+        self.p_under, self.gravity, self.rho_s, self.tension = c(), c(), c(), c()
         self.ramp.value = 1.0
         self.nu = scene.wall.poisson_ratio
         # 1/kappa (scaled) of a compressible wall; None keeps the incompressible form exact.
@@ -35,7 +35,7 @@ class Coefficients:
         self._listeners: list[Callable[[], None]] = []
         for key in ("fluid.viscosity", "fluid.density", "wall.youngs_modulus",
                     "load.external_pressure", "load.underside_pressure",
-                    "fluid.inlet_velocity", "load.gravity", "wall.density"):
+                    "fluid.inlet_velocity", "load.gravity", "wall.density", "wall.tension"):
             self.set(key, scene.get(key))
 
     def on_change(self, listener: Callable[[], None]) -> None:
@@ -61,6 +61,8 @@ class Coefficients:
             self.gravity.value = value * s.length / s.stress
         elif key == "wall.density":
             self.rho_s.value = value
+        elif key == "wall.tension":
+            self.tension.value = value / (s.stress * s.length)
         elif key == "fluid.inlet_velocity":
             self.U0.value = value / s.velocity
         elif key == "ramp":

@@ -60,7 +60,8 @@ def characteristic_length(scene: Scene) -> float:
 
 def choose_physics(scene: Scene) -> Physics:
     solid = scene.wall.model != "rigid"
-    fluid = max(_run_values(scene, "fluid.inlet_velocity")) > 0
+    # A zero-thickness membrane is a boundary of the fluid: the fluid is always solved.
+    fluid = max(_run_values(scene, "fluid.inlet_velocity")) > 0 or scene.wall.model == "membrane"
     if not (solid or fluid):
         fluid = True  # a rigid channel without flow still solves (trivially) for the fluid
     mode = scene.fluid.convection
@@ -80,7 +81,9 @@ def choose_physics(scene: Scene) -> Physics:
 def choose_scales(scene: Scene, physics: Physics) -> Scales:
     H = characteristic_length(scene)
     velocity = max(_run_values(scene, "fluid.inlet_velocity")) or 1.0
-    if physics.solid:
+    if scene.wall.model == "membrane":
+        stress = scene.wall.tension / H  # the pressure a unit curvature (1/H) holds
+    elif physics.solid:
         stress = scene.wall.youngs_modulus / (2.0 * (1.0 + scene.wall.poisson_ratio))
     else:
         stress = scene.fluid.viscosity * velocity / H

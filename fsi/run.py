@@ -235,7 +235,7 @@ def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None
     if sw.parameter:
         c.set(sw.parameter, values[0])
     c.set("ramp", 0.0)
-    solver.disc.state.x.array[:] = 0.0  # rest: no load, no flow, no deformation, pi = 0
+    solver.disc.set_rest()  # no load, no flow, no deformation, pi = 0
     ramp = ParameterSystem(solver.problem, c, "ramp")
     reports = _continue(solver, ramp, 0.0, [1.0], control)
     if on_value and report_first:
@@ -309,7 +309,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         return {
             **{k: last.get(k) for k in ("max_deflection", "min_gap", "pressure_drop",
                                         "flow_rate", "min_mesh_jacobian", "min_mesh_quality")},
-            **{k: last[k] for k in ("drag", "lift") if k in last},
+            **{k: last[k] for k in ("drag", "lift", "mean_tension") if k in last},
             **{f"displacement_{name}": [last[f"displacement_{name}_x"],
                                         last[f"displacement_{name}_y"]]
                for name in solver.disc.domain.probes if f"displacement_{name}_x" in last},

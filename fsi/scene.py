@@ -167,8 +167,13 @@ class Wall:
                            "under load.gravity acts in a steady state", _positive)
     model: str = param(
         "neo-hookean", "-", "'neo-hookean' (u-pi mixed; see poisson_ratio), "
-        "'saint-venant-kirchhoff' (needs poisson_ratio < 0.5) or 'rigid'",
-        _one_of("neo-hookean", "saint-venant-kirchhoff", "rigid"),
+        "'saint-venant-kirchhoff' (needs poisson_ratio < 0.5), 'membrane' (zero thickness, "
+        "tension wall.tension; Luo & Pedley 1995) or 'rigid'",
+        _one_of("neo-hookean", "saint-venant-kirchhoff", "membrane", "rigid"),
+    )
+    tension: float = param(
+        0.0, "N/m", "membrane model: the tension at the membrane's upstream end (the wall "
+        "shear changes it along the membrane)", _non_negative,
     )
     formulation: str = param(
         "FEM-N", "-", "solid weak form: 'FEM-N' (correct) or 'FEM-C' (Carvalho's transpose)",
@@ -276,6 +281,7 @@ CONTINUABLE = (
     "wall.youngs_modulus",
     "load.gravity",
     "wall.density",
+    "wall.tension",
 )
 
 
@@ -342,6 +348,12 @@ class Scene:
             raise SceneError(f"scene key 'wall.poisson_ratio' = {w.poisson_ratio!r} must be "
                              "< 0.5 for wall.model = 'saint-venant-kirchhoff' (no volume "
                              "constraint: its bulk modulus would be infinite)")
+        if w.model == "membrane" and not w.tension > 0:
+            raise SceneError(f"scene key 'wall.tension' = {w.tension!r} must be > 0 for "
+                             "wall.model = 'membrane'")
+        if w.model == "membrane" and g.device != "channel":
+            raise SceneError(f"scene key 'wall.model' = 'membrane' is for the channel device, "
+                             f"not geometry.device = {g.device!r}")
         if g.device == "turek-hron":
             defaults = Geometry()
             for name in ("H", "L", "t", "Lu", "Ld"):

@@ -11,9 +11,10 @@ import numpy as np
 import ufl
 from dolfinx import fem
 
-from forms import fluid, loads
+from forms import loads
 from fsi import walls
 from fsi.channel import restrict
+from fsi.coupled import fluid_rows
 from fsi.discretisation import Discretisation
 from fsi.spaces import boundary_condition, inlet_profile, measures, mixed_space, p1, p2_vector
 from geometry import Marker
@@ -58,16 +59,7 @@ def build_fluid(domain, coefficients, physics, scales, scene) -> Discretisation:
     v, p = ufl.split(state)
     psi, q = ufl.split(w)
     u = fem.Constant(result.mesh, np.zeros(result.mesh.geometry.dim))  # the mesh does not move
-
-    def momentum(test):
-        R = fluid.viscous_momentum(v, p, test, u, c.eta, dx)
-        if physics.convection:
-            R += fluid.convection(v, test, u, c.rho, dx)
-        return R
-
-    R = momentum(psi) + fluid.continuity(v, q, u, dx)
-    p_out = c.poiseuille_drop(domain.removed_downstream)
-    R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
+    R, momentum = fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n)
     Wv = W.sub(0)
     bcs = [
         boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c, result)),

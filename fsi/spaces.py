@@ -68,6 +68,20 @@ def pin_dofs_outside(W_sub, result: MeshResult, inside: Marker, outside: Marker)
     return fem.dirichletbc(fem.Function(V), [W_dofs[free], V_dofs[free]], W_sub)
 
 
+def pin_dofs_off(W_sub, result: MeshResult, markers):
+    """Fix to zero the dofs of W_sub that lie on none of the marked facets (a field that
+    lives on a boundary only). As in pin_dofs_outside, the owners decide for the ghosts."""
+    V, to_W = W_sub.collapse()
+    on = fem.Function(V)
+    fdim = result.mesh.topology.dim - 1
+    on.x.array[fem.locate_dofs_topological(V, fdim, facets(result, *markers))] = 1.0
+    on.x.scatter_reverse(la.InsertMode.add)
+    on.x.scatter_forward()
+    off = np.flatnonzero(on.x.array == 0.0).astype(np.int32)
+    return fem.dirichletbc(fem.Function(V), [np.asarray(to_W, dtype=np.int32)[off], off],
+                           W_sub)
+
+
 def poiseuille(y):
     """Plane Poiseuille flow of unit mean on y in [0, 1]."""
     return 6.0 * y * (1.0 - y)

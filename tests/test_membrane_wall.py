@@ -1,0 +1,51 @@
+"""The zero-thickness tension membrane (wall.model = 'membrane', Luo & Pedley 1995)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fsi import scene as scenes
+from fsi.observables import membrane_profile, observables
+from fsi.run import build, solve_scene
+
+from conftest import ROOT
+
+COARSE = {"mesh.fluid_cells": 2, "mesh.membrane_cells": 1, "geometry.t": 4e-4,
+          "geometry.Ld": 0.05}
+
+
+def solved(**overrides):
+    scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / "luo_pedley_1995.toml"),
+                                   {**COARSE, **overrides})
+    solver = build(scene)
+    solve_scene(solver)
+    return solver
+
+
+def test_no_flow_gives_the_circular_arc_of_radius_tension_over_pressure():
+    """Uniform pressure, constant tension (no shear): an arc of radius R = T/pe through the
+    clamped ends; its sagitta and every point of the profile are exact."""
+    pe, T, L = 1e4, 675.0, 0.05
+    solver = solved(**{"fluid.inlet_velocity": 0.0, "load.external_pressure": pe})
+    R = T / pe
+    X, d = membrane_profile(solver.disc)
+    # The arc's centre is at height H + sqrt(R^2 - L^2/4): the point above X is deflected by
+    # sqrt(R^2 - X^2) - sqrt(R^2 - L^2/4) (the membrane's points move vertically).
+    exact = np.sqrt(R**2 - X**2) - math.sqrt(R**2 - L**2 / 4)
+    assert np.max(np.abs(d - exact)) < 1e-4 * (R - math.sqrt(R**2 - L**2 / 4))
+    values = observables(solver.disc)
+    assert values["mean_tension"] == pytest.approx(T, rel=1e-8)
+
+
+def test_wall_shear_lowers_the_tension_downstream():
+    """With flow, dT/ds = -f . tau: the shear dragging the membrane downstream lowers the
+    tension from its upstream value, by little at Re = 1 (the shear is ~1e-4 of T/H)."""
+    values = observables(solved().disc)
+    assert 675.0 * (1 - 1e-2) < values["mean_tension"] < 675.0
+    assert 0.05 < values["min_gap"] / 0.01 < 0.3  # collapsed towards the published 0.125
+
+
+def test_membrane_needs_a_tension():
+    with pytest.raises(scenes.SceneError, match="wall.tension"):
+        scenes.from_dict({"wall": {"model": "membrane"}})
