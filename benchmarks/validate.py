@@ -494,6 +494,80 @@ def _plot_lp1995(path: Path, X, dm, shapes, shape0, H) -> None:
     plt.close(fig)
 
 
+# -- cases 3 and 4: Luo & Pedley 2007 at Re = 300, finite walls against the beam model -----
+LP2007 = "demos/luo_pedley_2007.toml"
+
+
+def _timoshenko_check() -> Check:
+    """No flow, a tiny uniform load: the clamped plane-strain Timoshenko beam's centre
+    deflection q L^4/(384 E'I) + q L^2/(8 k G A) (E' = 4G for nu = 0.5, k = 5/6)."""
+    from fsi.observables import observables
+
+    q = 1.5e-4
+    scene = _scene(LP2007, {"wall.model": "beam", "fluid.inlet_velocity": 0.0,
+                            "load.external_pressure": q, "sweep.parameter": "",
+                            "sweep.values": [], "mesh.truncate": True})
+    g, G = scene.geometry, scene.wall.youngs_modulus / 3
+    exact = q * g.L**4 / (384 * 4 * G * g.t**3 / 12) + q * g.L**2 / (8 * 5 / 6 * G * g.t)
+    solver = _solved(scene)
+    value = observables(solver.disc)["max_deflection"]
+    solver.problem.destroy()
+    return Check("beam model, no flow: clamped Timoshenko beam, centre deflection (m)", exact,
+                 value, 1e-3, note="load 1.5e-4 Pa: deflection 1 % of t")
+
+
+def luo_pedley_2007_case(out: Path, quick: bool) -> CaseResult:
+    from fsi.observables import membrane_profile, observables
+
+    checks = [_timoshenko_check()]
+    if quick:
+        return CaseResult("Luo & Pedley 2007: finite walls and the beam model", checks)
+    H = 0.01
+    rows, curves = [], []
+    for k in (0.01, 0.05, 0.1):
+        shapes = {}
+        for model in ("neo-hookean", "beam"):
+            solver = _solved(_scene(LP2007, {"geometry.t": k * H, "wall.model": model}))
+            obs = observables(solver.disc)
+            shapes[model] = (*membrane_profile(solver.disc, deformed=True), obs)
+            solver.problem.destroy()
+        (Xs, ds, os_), (Xb, db, ob) = shapes["neo-hookean"], shapes["beam"]
+        diff = float(np.max(np.abs(np.interp(Xb, Xs, ds) - db))) / H
+        rows.append(f"| {k:g} H | {os_['min_gap'] / H:.4f} | {ob['min_gap'] / H:.4f} | "
+                    f"{(ob['min_gap'] - os_['min_gap']) / os_['min_gap']:+.2%} | {diff:.2e} | "
+                    f"{os_['pressure_drop']:.4f} | {ob['pressure_drop']:.4f} |")
+        curves.append((k, Xs, ds, Xb, db))
+    _plot_lp2007(out / "luo_pedley_2007.png", curves, H)
+    text = ("Re = 300 reached by continuation in the inlet velocity (the demo's sweep) for "
+            "each wall thickness; the finite wall (incompressible neo-Hookean, meshed) against "
+            "the extensible beam on the fluid's boundary (same fluid mesh; E' = 4G, A = t, "
+            "I = t³/12). Shapes compared at the deformed positions.\n\n"
+            "| t | h/H finite wall | h/H beam | gap difference | largest shape difference / H "
+            "| Δp finite (Pa) | Δp beam (Pa) |\n|---|---|---|---|---|---|---|\n"
+            + "\n".join(rows))
+    return CaseResult("Luo & Pedley 2007: finite walls and the beam model, Re = 300", checks,
+                      text=text, figures=("luo_pedley_2007.png",))
+
+
+def _plot_lp2007(path: Path, curves, H) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for (k, Xs, ds, Xb, db), colour in zip(curves, ("C0", "C1", "C2")):
+        ax.plot(Xs / H, 1 - ds / H, color=colour, label=f"finite wall, t = {k:g} H")
+        ax.plot(Xb / H, 1 - db / H, "--", color=colour, label=f"beam, t = {k:g} H")
+    ax.set_xlabel("x / H")
+    ax.set_ylabel("wall position y / H")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
 # -- Turek & Hron 2006 (issue of own geometry and benchmarks; PHYSICS.md §3) ---------------
 TUREK = {
     "csm1": {"displacement_A_x": (-7.187e-3, 0.01), "displacement_A_y": (-6.610e-2, 0.01)},
@@ -547,7 +621,7 @@ def turek_case(out: Path, quick: bool) -> CaseResult:
 
 CASES = {"couette": couette_case, "plate": plate_case, "beam": beam_case, "rigid": rigid_case,
          "indentation": indentation_case, "turek": turek_case,
-         "lp1995": luo_pedley_1995_case}
+         "lp2007": luo_pedley_2007_case, "lp1995": luo_pedley_1995_case}
 
 
 def markdown(results: list[CaseResult]) -> str:

@@ -88,10 +88,10 @@ class Discretisation:
 def build(domain: ChannelDomain, coefficients: Coefficients, physics: Physics, scales: Scales,
           scene) -> Discretisation:
     """The discretisation for the physics the scene needs (see fsi.physics)."""
-    from fsi import coupled, membrane, single
+    from fsi import coupled, single, thin_walls
 
-    if scene.wall.model == "membrane":
-        return membrane.build(domain, coefficients, physics, scales, scene)
+    if scene.wall.model in ("membrane", "beam"):
+        return thin_walls.build(domain, coefficients, physics, scales, scene)
     if physics.fluid and physics.solid:
         return coupled.build(domain, coefficients, physics, scales, scene)
     if physics.solid:

@@ -60,8 +60,9 @@ def characteristic_length(scene: Scene) -> float:
 
 def choose_physics(scene: Scene) -> Physics:
     solid = scene.wall.model != "rigid"
-    # A zero-thickness membrane is a boundary of the fluid: the fluid is always solved.
-    fluid = max(_run_values(scene, "fluid.inlet_velocity")) > 0 or scene.wall.model == "membrane"
+    # A membrane or beam wall is a boundary of the fluid: the fluid is always solved.
+    fluid = (max(_run_values(scene, "fluid.inlet_velocity")) > 0
+             or scene.wall.model in ("membrane", "beam"))
     if not (solid or fluid):
         fluid = True  # a rigid channel without flow still solves (trivially) for the fluid
     mode = scene.fluid.convection

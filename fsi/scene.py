@@ -168,8 +168,9 @@ class Wall:
     model: str = param(
         "neo-hookean", "-", "'neo-hookean' (u-pi mixed; see poisson_ratio), "
         "'saint-venant-kirchhoff' (needs poisson_ratio < 0.5), 'membrane' (zero thickness, "
-        "tension wall.tension; Luo & Pedley 1995) or 'rigid'",
-        _one_of("neo-hookean", "saint-venant-kirchhoff", "membrane", "rigid"),
+        "tension wall.tension; Luo & Pedley 1995), 'beam' (an extensible plane-strain beam "
+        "of thickness t on the fluid's boundary; Luo & Pedley 2007) or 'rigid'",
+        _one_of("neo-hookean", "saint-venant-kirchhoff", "membrane", "beam", "rigid"),
     )
     tension: float = param(
         0.0, "N/m", "membrane model: the tension at the membrane's upstream end (the wall "
@@ -351,8 +352,8 @@ class Scene:
         if w.model == "membrane" and not w.tension > 0:
             raise SceneError(f"scene key 'wall.tension' = {w.tension!r} must be > 0 for "
                              "wall.model = 'membrane'")
-        if w.model == "membrane" and g.device != "channel":
-            raise SceneError(f"scene key 'wall.model' = 'membrane' is for the channel device, "
+        if w.model in ("membrane", "beam") and g.device != "channel":
+            raise SceneError(f"scene key 'wall.model' = {w.model!r} is for the channel device, "
                              f"not geometry.device = {g.device!r}")
         if g.device == "turek-hron":
             defaults = Geometry()
