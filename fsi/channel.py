@@ -26,6 +26,7 @@ from geometry import (
     TurekHronSizing,
 )
 from fsi.physics import Scales, choose_physics
+from fsi.spaces import facet_extent
 from fsi.scene import Scene, SceneError
 
 
@@ -132,24 +133,14 @@ def mesh_file_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDom
         if result.mesh.geometry.dim != 2:
             raise SceneError(f"{key}: flow in a 3D mesh file is not supported yet (a 3D file "
                              "runs the solid alone: fluid.inlet_velocity = 0)")
-        x0, x1 = _extent(result, Marker.INLET, axis=0)
-        y0, y1 = _extent(result, Marker.INLET, axis=1)
-        if x1 - x0 > 1e-6 * (y1 - y0):
+        x0, x1 = facet_extent(result, Marker.INLET, axis=0)
+        y0, y1 = facet_extent(result, Marker.INLET, axis=1)
+        if not x1 - x0 <= 1e-6 * (y1 - y0):
             raise SceneError(f"{key}: the 'inlet' group must be a straight segment x = const "
                              "(the inflow is plane Poiseuille flow along +x across it)")
     dims = ChannelDims(H=g.H / scales.length, L=g.L / scales.length, t=g.t / scales.length,
                        Lu=0.0, Ld=0.0)
     return ChannelDomain(dims, 0.0, 0.0, result, "mesh-file")
-
-
-def _extent(result, marker, axis):
-    from fsi.spaces import facet_extent
-
-    try:
-        return facet_extent(result, marker, axis)
-    except ValueError:  # no extent along this axis
-        lo = facet_extent(result, marker, 1 - axis)[0] * 0.0
-        return lo, lo
 
 
 def export_mesh(scene: Scene, path: Path, unit: float, comm: MPI.Comm = MPI.COMM_WORLD) -> None:

@@ -1,6 +1,8 @@
 """The `fsi` command line: `fsi run SCENE.toml [--set key=value ...] [--out DIR]`,
-`fsi plot DIR`, `fsi scene-keys`, `fsi indent CURVE.csv`, `fsi mesh SCENE.toml --out FILE.msh`. Bad input ends with one line naming the key and value, exit code 2; a solve
-that fails says why, keeps what it computed, and exits with 1."""
+`fsi plot DIR`, `fsi scene-keys`, `fsi indent CURVE.csv`, `fsi mesh SCENE.toml --out FILE.msh`.
+
+Bad input ends with one line naming the key and value, exit code 2; a solve that fails says
+why, keeps what it computed, and exits with 1."""
 
 from __future__ import annotations
 
@@ -52,7 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     ind.add_argument("--out", type=Path, default=None,
                      help="JSON result (default: CURVE with .json); a scene can read it "
                      "through wall.youngs_modulus_from")
-    me = sub.add_parser("mesh", help="write a scene's mesh (metres, role-named groups) to a "
+    me = sub.add_parser("mesh", help="write a scene's mesh (role-named groups) to a "
                         "gmsh file, a start for geometry.device = 'mesh-file'")
     me.add_argument("scene", type=Path, help="scene file (TOML)")
     me.add_argument("--set", dest="overrides", action="append", default=[],

@@ -1,7 +1,8 @@
 """What a scene needs solved, and the scales the solver works in - decided here, once.
 
-The solver works in scaled units: lengths by H (the Turek-Hron cylinder's diameter), stresses by the wall's shear modulus G (by the
-viscous stress eta U/H for a rigid channel), velocities by the largest inlet velocity of the
+The solver works in scaled units: lengths by H (by the cylinder's diameter for Turek-Hron),
+stresses by the wall's shear modulus G (by T/H for a membrane wall, by the viscous stress
+eta U/H for a rigid channel), velocities by the largest inlet velocity of the
 run. Scaled Jacobians are well conditioned and the Newton tolerances mean the same in every
 scene.
 """

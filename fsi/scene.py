@@ -447,7 +447,8 @@ def load(path: str | Path, overrides: list[str] = ()) -> Scene:
     except tomllib.TOMLDecodeError as err:
         raise SceneError(f"scene file '{path}' is not valid TOML: {err}") from None
     wall = data.get("wall", {}) if isinstance(data.get("wall"), dict) else {}
-    if wall.get("shear_modulus") and (wall.get("youngs_modulus") or wall.get("youngs_modulus_from")):
+    if wall.get("shear_modulus") and (wall.get("youngs_modulus")
+                                      or wall.get("youngs_modulus_from")):
         raise SceneError(f"scene key 'wall.shear_modulus' = {wall['shear_modulus']!r} given "
                          "with wall.youngs_modulus: give one of the two")
     scene = from_dict(data)

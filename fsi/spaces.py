@@ -96,6 +96,8 @@ def inlet_profile(W_sub, coefficients, result: MeshResult | None = None, shape=N
     g = fem.Function(V)
     if shape is None:
         y0, y1 = facet_extent(result, Marker.INLET, axis=1)
+        if not y1 > y0:
+            raise ValueError("the inlet facets span no height: no inflow profile across them")
         shape = lambda y: poiseuille((y - y0) / (y1 - y0))  # noqa: E731
 
     def update():
@@ -117,6 +119,4 @@ def facet_extent(result: MeshResult, marker: Marker, axis: int) -> tuple[float, 
     comm = msh.comm
     lo = comm.allreduce(float(x.min()) if len(x) else np.inf, op=MPI.MIN)
     hi = comm.allreduce(float(x.max()) if len(x) else -np.inf, op=MPI.MAX)
-    if not hi > lo:
-        raise ValueError(f"the {marker.name.lower()} facets span no extent along axis {axis}")
     return lo, hi

@@ -65,3 +65,19 @@ def test_beam_small_deflection_is_timoshenkos_clamped_beam():
 def test_membrane_needs_a_tension():
     with pytest.raises(scenes.SceneError, match="wall.tension"):
         scenes.from_dict({"wall": {"model": "membrane"}})
+
+
+def test_beam_and_finite_wall_agree_for_a_thick_wall_at_re_300():
+    """Luo & Pedley 2007 at Re = 300 (continuation in the inlet velocity), t = 0.1 H on a
+    coarse mesh: the beam on the fluid's boundary and the meshed wall give nearly the same
+    gap (thin-wall theory's error is of order (t/L)^2 = 4e-4; measured 3e-4 in the report)."""
+    coarse = {"geometry.t": 1e-3, "mesh.fluid_cells": 4, "mesh.membrane_cells": 2}
+    gaps = {}
+    for model in ("neo-hookean", "beam"):
+        scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / "luo_pedley_2007.toml"),
+                                       {**coarse, "wall.model": model})
+        solver = build(scene)
+        solve_scene(solver)
+        gaps[model] = observables(solver.disc)["min_gap"]
+    assert 0.8 * 0.01 < gaps["beam"] < 0.95 * 0.01  # collapsed by 5-20 %
+    assert gaps["beam"] == pytest.approx(gaps["neo-hookean"], rel=2e-3)
