@@ -10,7 +10,8 @@ Richardson extrapolation of uniformly refined default meshes computed in the sam
 Timings are medians of repeats (3; 1 for the two largest meshes) after an untimed warm-up solve
 of the same forms on a tiny mesh in the same process, so the JIT cache is warm. It also times a
 20-value continuation sweep of pe from 0 to 16 kPa and whole `fsi run` commands, the 3D membrane
-family, and Turek & Hron FSI1 on five meshes against the published values. Writes bench.json, bench.png and,
+family, Turek & Hron FSI1 on five meshes against the published values, and the Couette cell
+against its exact solution. Writes bench.json, bench.png and,
 with --docs, the table in docs/performance.md.
 """
 
@@ -57,8 +58,9 @@ REFERENCE = ["m4 f4 c4 r0", "m4 f4 c4 r1", "m4 f4 c4 r2"]  # Richardson from the
 SMOKE_CASES = CASES[:2]
 
 
-def measure(overrides: dict, repeats: int, scene_file: Path = SCENE) -> dict:
-    """One case, in this process: a warm-up solve, then `repeats` timed ones."""
+def measure(overrides: dict, repeats: int, scene_file: Path = SCENE, metric: str = "") -> dict:
+    """One case, in this process: a warm-up solve, then `repeats` timed ones. metric
+    'couette' adds the error against the exact simple shear (one more solve, untimed)."""
     from fsi import scene as scenes
     from fsi.observables import observables
     from fsi.run import build, solve_scene
@@ -84,15 +86,23 @@ def measure(overrides: dict, repeats: int, scene_file: Path = SCENE) -> dict:
                      "linear_s": p.newton_time - p.assembly_time,
                      "newton_iterations": sum(iterations),
                      "observables": observables(solver.disc),
+                     "krylov_iterations": p.snes.getLinearSolveIterations(),
                      "dofs": solver.dofs})
         p.destroy()
     timed = runs
     med = {k: statistics.median(r[k] for r in timed)
            for k in ("build_s", "solve_s", "wall_s", "assembly_s", "linear_s")}
-    return {**med, "warm_up_s": first, "repeats": repeats,
+    extra = {}
+    if metric == "couette":
+        from fsi.scripts import load_script
+
+        errors = load_script(ROOT / "benchmarks" / "validate.py").couette_errors(scene)
+        extra["error"] = max(errors["displacement_error"], errors["shear_error"])
+    return {**med, **extra, "warm_up_s": first, "repeats": repeats,
             "newton_iterations": timed[-1]["newton_iterations"],
             "max_deflection": timed[-1]["observables"].get("max_deflection"),
             "observables": timed[-1]["observables"], "dofs": timed[-1]["dofs"],
+            "krylov_iterations": timed[-1]["krylov_iterations"],
             "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 
@@ -148,6 +158,46 @@ def turek_family(repeats: int, meshes=TUREK_MESHES) -> dict:
             "cost_exponent": exponent}
 
 
+# The Couette cell over a neo-Hookean layer: P2 holds the exact simple shear, so the error is
+# round-off on every mesh and only the cost changes. Cells across the 1 m layer:
+COUETTE = ROOT / "demos" / "couette_layer.toml"
+COUETTE_CELLS = (2, 4, 8)
+
+
+def couette_family(repeats: int) -> dict:
+    rows = []
+    for n in COUETTE_CELLS:
+        r = _child("case", {"mesh.membrane_cells": n}, repeats, COUETTE, metric="couette")
+        rows.append({"case": f"{n} cells across the layer", **r})
+        print(f"  {rows[-1]['case']:24s} {r['dofs']:7d} dofs  solve {r['solve_s']:6.2f} s",
+              flush=True)
+    exponent = (math.log(rows[-1]["solve_s"] / rows[0]["solve_s"])
+                / math.log(rows[-1]["dofs"] / rows[0]["dofs"]))
+    return {"family": "Couette over a neo-Hookean layer (exact simple shear)",
+            "scene": str(COUETTE.relative_to(ROOT)), "cases": rows, "cost_exponent": exponent}
+
+
+# The same 3D membrane with the iterative solver (FGMRES, Schur field split, GAMG with the
+# rigid-body modes): timed on the two coarser meshes only (83 s at 8 cells; 221 s at 16),
+# errors against the MUMPS family's reference.
+ITERATIVE_3D = [(f"3D plane cells {n}, iterative",
+                 {"mesh.plane_cells": n, "solver.linear_solver": "iterative"}) for n in (4, 8)]
+
+
+def iterative_family(reference: float) -> dict:
+    rows = []
+    for case, overrides in ITERATIVE_3D:
+        r = _child("case", overrides, 1, MEMBRANE_3D)
+        r["error"] = abs(r["max_deflection"] - reference) / reference
+        rows.append({"case": case, "overrides": overrides, **r})
+        print(f"  {case:24s} {r['dofs']:7d} dofs  solve {r['solve_s']:6.2f} s", flush=True)
+    exponent = (math.log(rows[-1]["solve_s"] / rows[0]["solve_s"])
+                / math.log(rows[-1]["dofs"] / rows[0]["dofs"]))
+    return {"family": "3D membrane, W = 3 mm, pe = 10 kPa (iterative)",
+            "scene": str(MEMBRANE_3D.relative_to(ROOT)), "cases": rows,
+            "cost_exponent": exponent}
+
+
 def families(repeats: int) -> list[dict]:
     out = []
     for name, scene_file, cases in FAMILIES:
@@ -172,9 +222,10 @@ def families(repeats: int) -> list[dict]:
     return out
 
 
-def _child(kind: str, overrides: dict, repeats: int, scene_file: Path = SCENE) -> dict:
+def _child(kind: str, overrides: dict, repeats: int, scene_file: Path = SCENE,
+           metric: str = "") -> dict:
     cmd = [sys.executable, __file__, "--child", kind, "--overrides", json.dumps(overrides),
-           "--repeats", str(repeats), "--scene", str(scene_file)]
+           "--repeats", str(repeats), "--scene", str(scene_file), "--metric", metric]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
@@ -231,7 +282,10 @@ def main(out: str = "results/bench", docs: str | None = None, smoke: bool = Fals
         times = [r["solve_s"] for r in rows if r["case"] in REFERENCE]
         result["cost_exponent"] = (math.log(times[-1] / times[0]) / math.log(dofs[-1] / dofs[0]))
         result["families"] = families(repeats)
+        result["iterative_3d"] = iterative_family(
+            result["families"][0]["reference_max_deflection"])
         result["turek_fsi1"] = turek_family(repeats)
+        result["couette"] = couette_family(repeats)
     else:
         result["turek_fsi1"] = turek_family(1, TUREK_MESHES[:1])
     (out_dir / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
@@ -252,20 +306,31 @@ def _table(result: dict) -> None:
 
 
 def _plot(result: dict, path: Path) -> None:
+    """Error against solve time: the paper scene's cases labelled, every other family as a
+    line of its own (errors below 1e-12 drawn at 1e-12)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
     for r in result["cases"]:
-        ax.loglog(r["solve_s"], max(r["error"], 1e-7), "o")
-        ax.annotate(r["case"], (r["solve_s"], max(r["error"], 1e-7)), fontsize=6)
+        ax.loglog(r["solve_s"], max(r["error"], 1e-12), "o", color="C0")
+        ax.annotate(r["case"], (r["solve_s"], max(r["error"], 1e-12)), fontsize=5)
+    others = list(result.get("families", []))
+    others += [result[k] for k in ("iterative_3d", "turek_fsi1", "couette") if k in result]
+    for k, fam in enumerate(others):
+        rows = sorted(fam["cases"], key=lambda r: r["solve_s"])
+        ax.loglog([r["solve_s"] for r in rows], [max(r["error"], 1e-12) for r in rows],
+                  "s-", color=f"C{k + 1}", ms=3, lw=0.8, label=fam["family"])
     ax.axhline(1e-3, color="k", ls=":", lw=0.8)
     ax.axvline(1.0, color="k", ls=":", lw=0.8)
     ax.set_xlabel("solve time (1 core) [s]")
-    ax.set_ylabel("relative error of max deflection")
-    ax.set_title("paper scene: work against precision", fontsize=9)
+    ax.set_ylabel("relative error")
+    ax.set_title("work against precision (paper scene: points; other families: lines)",
+                 fontsize=9)
+    if others:
+        ax.legend(fontsize=6, loc="lower left")
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     fig.savefig(path, dpi=150)
@@ -318,6 +383,30 @@ def _docs(result: dict, path: Path) -> None:
                   f"drag 14.295 N/m, lift 0.7638 N/m. Cost exponent {t['cost_exponent'] or 0:.2f}. "
                   "Timings as above (warm JIT cache, medians of 3 for f10 r0, single runs "
                   "otherwise)."]
+    it = result.get("iterative_3d")
+    if it:
+        lines += ["", f"**{it['family']}** (`{it['scene']}`, `solver.linear_solver = "
+                  "\"iterative\"`):", "",
+                  "| case | dofs | Newton its | Krylov its | solve s | peak MB | error |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += [f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | "
+                  f"{r['krylov_iterations']} | {r['solve_s']:.2f} | {r['peak_memory_mb']:.0f} | "
+                  f"{r['error']:.2e} |" for r in it["cases"]]
+        lines += ["", "Error against the MUMPS family's reference. Cost exponent "
+                  f"{it['cost_exponent']:.2f} (two meshes, single runs)."]
+    cf = result.get("couette")
+    if cf:
+        lines += ["", f"**{cf['family']}** (`{cf['scene']}`, serial: the device runs on one "
+                  "rank):", "",
+                  "| case | dofs | Newton its | solve s | build+solve s | peak MB | error |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += [f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | {r['solve_s']:.2f} "
+                  f"| {r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} | {r['error']:.1e} |"
+                  for r in cf["cases"]]
+        lines += ["", "Error: the largest of the displacement and shear-stress errors against "
+                  "the exact simple shear in the middle of the layer (relative). P2 holds the "
+                  "exact solution on every mesh, so only the cost changes; cost exponent "
+                  f"{cf['cost_exponent']:.2f}."]
     begin, end = "<!-- bench:begin -->", "<!-- bench:end -->"
     text = path.read_text() if path.exists() else f"{begin}\n{end}\n"
     head, _, rest = text.partition(begin)
@@ -334,9 +423,10 @@ if __name__ == "__main__":
     p.add_argument("--child", choices=["case", "sweep"], help=argparse.SUPPRESS)
     p.add_argument("--overrides", default="{}", help=argparse.SUPPRESS)
     p.add_argument("--scene", default=str(SCENE), help=argparse.SUPPRESS)
+    p.add_argument("--metric", default="", help=argparse.SUPPRESS)
     a = p.parse_args()
     if a.child == "case":
-        print(json.dumps(measure(json.loads(a.overrides), a.repeats, Path(a.scene))))
+        print(json.dumps(measure(json.loads(a.overrides), a.repeats, Path(a.scene), a.metric)))
     elif a.child == "sweep":
         print(json.dumps(sweep_time(json.loads(a.overrides))))
     else:

@@ -99,6 +99,7 @@ def couette_conditions(W, result, c, domain, scene) -> list:
     bcs = [
         boundary_condition(Wv, result, [Marker.INLET, Marker.OUTLET, Marker.LID],
                            inlet_profile(Wv, c, shape=lambda y: y)),
+        _pressure_level(W.sub(1), domain),
         boundary_condition(Wv, result, [Marker.CLAMP]),
         boundary_condition(Wu, result, [Marker.LID, Marker.CLAMP]),
         boundary_condition(Wu.sub(1), result, [Marker.INLET, Marker.OUTLET]),
@@ -117,6 +118,17 @@ def couette_conditions(W, result, c, domain, scene) -> list:
         bcs += [boundary_condition(Wu, result, [Marker.SIDE], held),
                 boundary_condition(Wv, result, [Marker.SIDE])]
     return bcs
+
+
+def _pressure_level(Wp, domain):
+    """p = 0 at the lid's downstream corner (L, H). The Couette cell's fluid has velocity
+    conditions all round, and with the layer's ends held the incompressible layer is confined:
+    a uniform pressure in both (p = pi = const) would be a null vector of the Jacobian."""
+    V, _ = Wp.collapse()
+    L, H = domain.dims.L, domain.dims.H
+    dofs = fem.locate_dofs_geometrical((Wp, V),
+                                       lambda x: np.isclose(x[0], L) & np.isclose(x[1], H))
+    return fem.dirichletbc(fem.Function(V), dofs, Wp)
 
 
 def fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n, p_unit=1.0):
