@@ -22,7 +22,7 @@ test-mpi: setup
 	$(ENV) mpirun -n 2 tests/mpi-pytest $(PYTEST)
 
 # Work-precision benchmark (not a test): prints a table, writes results/bench/bench.json and
-# bench.png, and regenerates the tables in docs/performance.md. About 4 minutes.
+# bench.png, and regenerates the tables in docs/performance.md. About 9 minutes.
 bench: setup
 	$(ENV) python benchmarks/bench.py --out results/bench --docs docs/performance.md
 
