@@ -292,7 +292,7 @@ def main(out: str = "results/bench", docs: str | None = None, smoke: bool = Fals
     _plot(result, out_dir / "bench.png")
     _table(result)
     if docs:
-        _docs(result, Path(docs))
+        _docs(result, Path(docs), out_dir / "bench.png")
     return result
 
 
@@ -330,15 +330,19 @@ def _plot(result: dict, path: Path) -> None:
     ax.set_title("work against precision (paper scene: points; other families: lines)",
                  fontsize=9)
     if others:
-        ax.legend(fontsize=6, loc="lower left")
+        ax.legend(fontsize=6, loc="center left")
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
 
 
-def _docs(result: dict, path: Path) -> None:
-    """Replace the generated part of docs/performance.md (between the markers)."""
+def _docs(result: dict, path: Path, plot: Path) -> None:
+    """Replace the generated part of docs/performance.md (between the markers), the plot
+    copied beside it (docs/performance/bench.png)."""
+    figures = path.parent / "performance"
+    figures.mkdir(exist_ok=True)
+    (figures / "bench.png").write_bytes(plot.read_bytes())
     lines = ["| case | dofs | Newton its | assembly s | linear s | solve s | build+solve s | "
              "peak MB | error |", "|---|---|---|---|---|---|---|---|---|"]
     for r in result["cases"]:
@@ -407,6 +411,7 @@ def _docs(result: dict, path: Path) -> None:
                   "the exact simple shear in the middle of the layer (relative). P2 holds the "
                   "exact solution on every mesh, so only the cost changes; cost exponent "
                   f"{cf['cost_exponent']:.2f}."]
+    lines += ["", "![error against solve time, every family](performance/bench.png)"]
     begin, end = "<!-- bench:begin -->", "<!-- bench:end -->"
     text = path.read_text() if path.exists() else f"{begin}\n{end}\n"
     head, _, rest = text.partition(begin)
