@@ -322,7 +322,7 @@ def indentation_case(out: Path, quick: bool) -> CaseResult:
     return CaseResult("Nanoindentation, Oliver–Pharr (Appendix B)", checks)
 
 
-# -- 3D clamped plate, small deflection (PHYSICS.md; issue of the 3D membrane) ------------
+# -- 3D clamped plate, small deflection (PHYSICS.md) ------------------------------------------
 PLATE_ALPHA = {1.0: 0.00126532, 1.5: 0.00219652, 2.0: 0.00253296}
 
 
@@ -568,7 +568,7 @@ def _plot_lp2007(path: Path, curves, H) -> None:
     plt.close(fig)
 
 
-# -- Turek & Hron 2006 (issue of own geometry and benchmarks; PHYSICS.md §3) ---------------
+# -- Turek & Hron 2006 (PHYSICS.md §3) -----------------------------------------------------
 TUREK = {
     "csm1": {"displacement_A_x": (-7.187e-3, 0.01), "displacement_A_y": (-6.610e-2, 0.01)},
     "cfd1": {"drag": (14.29, 0.01), "lift": (1.119, 0.01)},

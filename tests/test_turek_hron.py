@@ -13,7 +13,7 @@ from fsi.run import build, solve_scene
 
 from conftest import ROOT, env_for_subprocess
 
-# Turek & Hron 2006 (PHYSICS.md §3) and the tolerances: 1 %, ux(A) of FSI1 3 %.
+# Turek & Hron 2006 (PHYSICS.md §3); tolerances 1 %, ux(A) of FSI1 3 % (it is small).
 REFERENCE = {
     "csm1": {"displacement_A_x": (-7.187e-3, 0.01), "displacement_A_y": (-6.610e-2, 0.01)},
     "cfd1": {"drag": (14.29, 0.01), "lift": (1.119, 0.01)},
