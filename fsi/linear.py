@@ -7,7 +7,9 @@ for problems a direct factorisation does not fit in memory. Measured on the pape
 (60 um plate, W = 3 mm, 59k dofs, nu = 0.495): 70-150 Krylov iterations per Newton step, the
 first full load step beyond 500 (so continuation halves it), 221 s against 15 s with MUMPS;
 thin, nearly incompressible plates are hard for AMG, and the tuning (and its iteration counts
-under refinement) is still open.
+under refinement) is still open. The scene's solver.petsc overrides any of these options
+(measured at 8 plane cells: ksp_rtol = 1e-6 gives the same deflection to 1e-13 in 61 s
+instead of 83 s; more smoothing and a GAMG threshold of 0.01 save Newton iterations, not time).
 """
 
 from __future__ import annotations
@@ -59,8 +61,10 @@ def _rigid_body_modes(coords: np.ndarray, components: np.ndarray, comm) -> PETSc
     return PETSc.NullSpace().create(vectors=vecs, comm=comm)
 
 
-def use_iterative(problem, state: fem.Function, displacement: int, pressure: int) -> None:
-    """Switch `problem` (a NonlinearProblem on a mixed (u, pi) space) to the field split."""
+def use_iterative(problem, state: fem.Function, displacement: int, pressure: int,
+                  user_options=()) -> None:
+    """Switch `problem` (a NonlinearProblem on a mixed (u, pi) space) to the field split;
+    keys in user_options (the scene's solver.petsc) keep the user's values."""
     W = state.function_space
     comm = W.mesh.comm
     owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
@@ -87,7 +91,8 @@ def use_iterative(problem, state: fem.Function, displacement: int, pressure: int
     for key in DIRECT_ONLY:
         opts.delValue(f"{prefix}{key}")
     for key, value in ITERATIVE_OPTIONS.items():
-        opts[f"{prefix}{key}"] = value
+        if key not in user_options:
+            opts[f"{prefix}{key}"] = value
     pc = ksp.getPC()
     pc.setType("fieldsplit")
     pc.setFieldSplitIS(*fields.items())

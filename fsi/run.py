@@ -143,7 +143,7 @@ def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProb
         from fsi.linear import use_iterative
 
         use_iterative(problem, disc.state, disc.parts["displacement"],
-                      disc.parts["solid_pressure"])
+                      disc.parts["solid_pressure"], user_options=s.petsc)
     problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
     return problem
 

@@ -77,3 +77,14 @@ def test_iterative_solver_needs_a_solid_only_scene():
                         ["solver.linear_solver=iterative"])
     with pytest.raises(scenes.SceneError, match="solver.linear_solver"):
         build(scene)
+
+
+def test_scene_petsc_options_tune_the_iterative_solver():
+    """solver.petsc keeps its values over the iterative defaults (so a user can tune it)."""
+    scene = scenes.apply_overrides(scenes.load(DEMO), {
+        "mesh.plane_cells": 3, "solver.linear_solver": "iterative",
+        "solver.petsc": {"ksp_rtol": 1e-3}})
+    ksp = build(scene).problem.snes.getKSP()
+    assert ksp.getTolerances()[0] == pytest.approx(1e-3)
+    default = build(scenes.apply_overrides(scene, {"solver.petsc": {}})).problem.snes.getKSP()
+    assert default.getTolerances()[0] == pytest.approx(1e-10)
