@@ -132,22 +132,21 @@ FAMILIES = [
 ]
 
 
-# Turek & Hron FSI1 against the published values (PHYSICS.md): (membrane, fluid cells,
-# refinement); the demo mesh is 16/10/0.
+# Turek & Hron FSI1 against the published values, on the report's mesh series.
 TUREK_FSI1 = ROOT / "demos" / "turek_fsi1.toml"
-TUREK_REFERENCE = {"displacement_A_x": 2.27e-5, "displacement_A_y": 8.209e-4, "drag": 14.295,
-                   "lift": 0.7638}
-TUREK_MESHES = [(4, 10, 0), (8, 10, 0), (16, 10, 0), (16, 20, 0), (8, 20, 1)]
 
 
-def turek_family(repeats: int, meshes=TUREK_MESHES) -> dict:
+def turek_family(repeats: int, meshes=None) -> dict:
+    from fsi.references import TUREK_HRON, TUREK_HRON_DEMO_MESH, TUREK_HRON_MESHES
+
+    reference = {k: value for k, (value, _) in TUREK_HRON["fsi1"].items()}
     rows = []
-    for m, f, r in meshes:
+    for m, f, r in meshes or TUREK_HRON_MESHES:
         overrides = {"mesh.membrane_cells": m, "mesh.fluid_cells": f, "mesh.refinement": r}
-        case = f"m{m} f{f} r{r}" + (" (demo)" if (m, f, r) == (16, 10, 0) else "")
+        case = f"m{m} f{f} r{r}" + (" (demo)" if (m, f, r) == TUREK_HRON_DEMO_MESH else "")
         res = _child("case", overrides, repeats if r == 0 and f == 10 else 1, TUREK_FSI1)
         obs = res["observables"]
-        errors = {k: obs[k] / ref - 1 for k, ref in TUREK_REFERENCE.items()}
+        errors = {k: obs[k] / ref - 1 for k, ref in reference.items()}
         rows.append({"case": case, "overrides": overrides, **res, "errors": errors,
                      "error": max(abs(e) for e in errors.values())})
         print(f"  {case:24s} {res['dofs']:7d} dofs  solve {res['solve_s']:6.2f} s", flush=True)
@@ -287,7 +286,7 @@ def main(out: str = "results/bench", docs: str | None = None, smoke: bool = Fals
         result["turek_fsi1"] = turek_family(repeats)
         result["couette"] = couette_family(repeats)
     else:
-        result["turek_fsi1"] = turek_family(1, TUREK_MESHES[:1])
+        result["turek_fsi1"] = turek_family(1, [(4, 10, 0)])
     (out_dir / "bench.json").write_text(json.dumps(result, indent=2) + "\n")
     _plot(result, out_dir / "bench.png")
     _table(result)
@@ -337,6 +336,20 @@ def _plot(result: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def _family_table(rows: list[dict], krylov: bool = False) -> list[str]:
+    """A family's markdown table: dofs, iterations, times, memory and error per case."""
+    head = ["case", "dofs", "Newton its"] + ["Krylov its"] * krylov + [
+        "solve s", "build+solve s", "peak MB", "error"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [r["case"], str(r["dofs"]), str(r["newton_iterations"])]
+        cells += [str(r["krylov_iterations"])] * krylov
+        cells += [f"{r['solve_s']:.2f}", f"{r['wall_s']:.2f}", f"{r['peak_memory_mb']:.0f}",
+                  f"{r['error']:.2e}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
 def _docs(result: dict, path: Path, plot: Path) -> None:
     """Replace the generated part of docs/performance.md (between the markers), the plot
     copied beside it (docs/performance/bench.png)."""
@@ -363,12 +376,8 @@ def _docs(result: dict, path: Path, plot: Path) -> None:
             f"on the default mesh. Cost exponent (solve time against dofs, direct solver, "
             f"refinement series): {result['cost_exponent']:.2f}."]
     for fam in result.get("families", []):
-        lines += ["", f"**{fam['family']}** (`{fam['scene']}`):", "",
-                  "| case | dofs | Newton its | solve s | build+solve s | peak MB | error |",
-                  "|---|---|---|---|---|---|---|"]
-        lines += [f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | {r['solve_s']:.2f} "
-                  f"| {r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} | {r['error']:.2e} |"
-                  for r in fam["cases"]]
+        lines += ["", f"**{fam['family']}** (`{fam['scene']}`):", ""]
+        lines += _family_table(fam["cases"])
         lines += ["", f"Reference: Richardson extrapolation of the three (observed order "
                   f"{fam['observed_order']:.2f}), {fam['reference_max_deflection'] * 1e6:.3f} µm. "
                   f"Cost exponent {fam['cost_exponent']:.2f}; peak memory grows by "
@@ -381,7 +390,7 @@ def _docs(result: dict, path: Path, plot: Path) -> None:
                   "uy(A) | drag | lift |", "|---|---|---|---|---|---|---|---|---|---|"]
         lines += [f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | {r['solve_s']:.2f} "
                   f"| {r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} | "
-                  + " | ".join(f"{r['errors'][k]:+.2%}" for k in TUREK_REFERENCE) + " |"
+                  + " | ".join(f"{e:+.2%}" for e in r["errors"].values()) + " |"
                   for r in t["cases"]]
         lines += ["", "Errors against Turek & Hron's values: ux(A) 2.27e-5 m, uy(A) 8.209e-4 m, "
                   f"drag 14.295 N/m, lift 0.7638 N/m. Cost exponent {t['cost_exponent'] or 0:.2f}. "
@@ -390,23 +399,15 @@ def _docs(result: dict, path: Path, plot: Path) -> None:
     it = result.get("iterative_3d")
     if it:
         lines += ["", f"**{it['family']}** (`{it['scene']}`, `solver.linear_solver = "
-                  "\"iterative\"`):", "",
-                  "| case | dofs | Newton its | Krylov its | solve s | peak MB | error |",
-                  "|---|---|---|---|---|---|---|"]
-        lines += [f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | "
-                  f"{r['krylov_iterations']} | {r['solve_s']:.2f} | {r['peak_memory_mb']:.0f} | "
-                  f"{r['error']:.2e} |" for r in it["cases"]]
+                  "\"iterative\"`):", ""]
+        lines += _family_table(it["cases"], krylov=True)
         lines += ["", "Error against the MUMPS family's reference. Cost exponent "
                   f"{it['cost_exponent']:.2f} (two meshes, single runs)."]
     cf = result.get("couette")
     if cf:
         lines += ["", f"**{cf['family']}** (`{cf['scene']}`, serial: the device runs on one "
-                  "rank):", "",
-                  "| case | dofs | Newton its | solve s | build+solve s | peak MB | error |",
-                  "|---|---|---|---|---|---|---|"]
-        lines += [f"| {r['case']} | {r['dofs']} | {r['newton_iterations']} | {r['solve_s']:.2f} "
-                  f"| {r['wall_s']:.2f} | {r['peak_memory_mb']:.0f} | {r['error']:.1e} |"
-                  for r in cf["cases"]]
+                  "rank):", ""]
+        lines += _family_table(cf["cases"])
         lines += ["", "Error: the largest of the displacement and shear-stress errors against "
                   "the exact simple shear in the middle of the layer (relative). P2 holds the "
                   "exact solution on every mesh, so only the cost changes; cost exponent "

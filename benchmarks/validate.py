@@ -459,7 +459,10 @@ def luo_pedley_1995_case(out: Path, quick: bool) -> CaseResult:
                         obs["mean_tension"], T0, 0.03))
     checks.append(Check("finite walls, t -> 0: mean tension (N/m) against T = 675 N/m", 675.0,
                         T0, 0.03))
-    _plot_lp1995(out / "luo_pedley_1995.png", Xm, dm, shapes, shape0, H)
+    _plot_wall_shapes(out / "luo_pedley_1995.png", [
+        *[(Xm, d, f"t = {k:g} H", {"lw": 0.8}) for k, d in zip(LP_THICKNESS, shapes)],
+        (Xm, shape0, "extrapolated to t = 0", {"color": "k", "ls": "--"}),
+        (Xm, dm, "membrane model", {"color": "r", "ls": ":", "lw": 2})], H)
     text = ("Each finite-thickness wall (incompressible neo-Hookean, the same fluid mesh) has "
             "its Young's modulus found by secant iterations, continued in E, so that its "
             "minimum gap is the membrane model's "
@@ -474,17 +477,16 @@ def luo_pedley_1995_case(out: Path, quick: bool) -> CaseResult:
                       text=text, figures=("luo_pedley_1995.png",))
 
 
-def _plot_lp1995(path: Path, X, dm, shapes, shape0, H) -> None:
+def _plot_wall_shapes(path: Path, curves, H) -> None:
+    """Wall position y/H against x/H; curves are (X, deflection, label, matplotlib style)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    for k, d in zip(LP_THICKNESS, shapes):
-        ax.plot(X / H, 1 - d / H, lw=0.8, label=f"t = {k:g} H")
-    ax.plot(X / H, 1 - shape0 / H, "k--", label="extrapolated to t = 0")
-    ax.plot(X / H, 1 - dm / H, "r:", lw=2, label="membrane model")
+    for X, d, label, style in curves:
+        ax.plot(X / H, 1 - d / H, label=label, **style)
     ax.set_xlabel("x / H")
     ax.set_ylabel("wall position y / H")
     ax.legend(fontsize=7)
@@ -537,7 +539,10 @@ def luo_pedley_2007_case(out: Path, quick: bool) -> CaseResult:
                     f"{(ob['min_gap'] - os_['min_gap']) / os_['min_gap']:+.2%} | {diff:.2e} | "
                     f"{os_['pressure_drop']:.4f} | {ob['pressure_drop']:.4f} |")
         curves.append((k, Xs, ds, Xb, db))
-    _plot_lp2007(out / "luo_pedley_2007.png", curves, H)
+    _plot_wall_shapes(out / "luo_pedley_2007.png", [
+        curve for (k, Xs, ds, Xb, db), colour in zip(curves, ("C0", "C1", "C2"))
+        for curve in ((Xs, ds, f"finite wall, t = {k:g} H", {"color": colour}),
+                      (Xb, db, f"beam, t = {k:g} H", {"color": colour, "ls": "--"}))], H)
     text = ("Re = 300 reached by continuation in the inlet velocity (the demo's sweep) for "
             "each wall thickness; the finite wall (incompressible neo-Hookean, meshed) against "
             "the extensible beam on the fluid's boundary (same fluid mesh; E' = 4G, A = t, "
@@ -549,34 +554,7 @@ def luo_pedley_2007_case(out: Path, quick: bool) -> CaseResult:
                       text=text, figures=("luo_pedley_2007.png",))
 
 
-def _plot_lp2007(path: Path, curves, H) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    for (k, Xs, ds, Xb, db), colour in zip(curves, ("C0", "C1", "C2")):
-        ax.plot(Xs / H, 1 - ds / H, color=colour, label=f"finite wall, t = {k:g} H")
-        ax.plot(Xb / H, 1 - db / H, "--", color=colour, label=f"beam, t = {k:g} H")
-    ax.set_xlabel("x / H")
-    ax.set_ylabel("wall position y / H")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-
-
 # -- Turek & Hron 2006 (PHYSICS.md §3) -----------------------------------------------------
-TUREK = {
-    "csm1": {"displacement_A_x": (-7.187e-3, 0.01), "displacement_A_y": (-6.610e-2, 0.01)},
-    "cfd1": {"drag": (14.29, 0.01), "lift": (1.119, 0.01)},
-    "fsi1": {"displacement_A_x": (2.27e-5, 0.03), "displacement_A_y": (8.209e-4, 0.01),
-             "drag": (14.295, 0.01), "lift": (0.7638, 0.01)},
-}
-TUREK_DEMO_MESH = (16, 10, 0)  # mesh.membrane_cells, mesh.fluid_cells, mesh.refinement
-TUREK_MESHES = [(4, 10, 0), (8, 10, 0), (16, 10, 0), (16, 20, 0), (8, 20, 1)]
 _TUREK_LABEL = {"displacement_A_x": "ux(A) (m)", "displacement_A_y": "uy(A) (m)",
                 "drag": "drag (N/m)", "lift": "lift (N/m)"}
 
@@ -595,10 +573,12 @@ def _turek(case: str, mesh) -> tuple[dict, int]:
 
 
 def turek_case(out: Path, quick: bool) -> CaseResult:
+    from fsi.references import TUREK_HRON, TUREK_HRON_DEMO_MESH, TUREK_HRON_MESHES
+
     checks, lines = [], []
     for case in ("csm1",) if quick else ("csm1", "cfd1", "fsi1"):
-        keys = TUREK[case]
-        values, _ = _turek(case, TUREK_DEMO_MESH)
+        keys = TUREK_HRON[case]
+        values, _ = _turek(case, TUREK_HRON_DEMO_MESH)
         checks += [Check(f"{case.upper()} {_TUREK_LABEL[k]}", ref, values[k], tol,
                          note="demo mesh m16 f10 (demos/turek_*.toml)")
                    for k, (ref, tol) in keys.items()]
@@ -608,7 +588,7 @@ def turek_case(out: Path, quick: bool) -> CaseResult:
                   "mesh.fluid_cells, mesh.refinement; error against the reference):\n",
                   "| mesh | dofs | " + " | ".join(_TUREK_LABEL[k] for k in keys) + " |",
                   "|---|---|" + "---|" * len(keys)]
-        for mesh in TUREK_MESHES:
+        for mesh in TUREK_HRON_MESHES:
             v, dofs = _turek(case, mesh)
             lines.append(f"| m{mesh[0]} f{mesh[1]} r{mesh[2]} | {dofs} | " + " | ".join(
                 f"{v[k]:.5g} ({v[k] / ref - 1:+.2%})" for k, (ref, _) in keys.items()) + " |")

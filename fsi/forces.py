@@ -10,11 +10,11 @@ whose '+'/'-' side is whichever cell a partition lists first). Collective: call 
 from __future__ import annotations
 
 import numpy as np
-from dolfinx import fem, la
+from dolfinx import fem
 from mpi4py import MPI
 
 from fsi.discretisation import Discretisation
-from fsi.spaces import facets
+from fsi.spaces import on_facets
 from geometry import Marker
 
 # Where the flow meets a body: the rigid obstacle and the wetted side of the wall.
@@ -27,17 +27,11 @@ def has_body(disc: Discretisation) -> bool:
 
 
 def _unit_on_body(disc: Discretisation, k: int) -> fem.Function:
-    """e_k at every velocity dof on the body's facets, zero elsewhere; the same on every rank
-    (marked where any rank sees the facet, then the owner's value copied to the ghosts)."""
+    """e_k at every velocity dof on the body's facets, zero elsewhere; the same on every rank."""
     V, _ = disc.state.function_space.sub(disc.parts["velocity"]).collapse()
-    w = fem.Function(V)
-    fdim = disc.mesh.mesh.topology.dim - 1
-    dofs = fem.locate_dofs_topological(V, fdim, facets(disc.mesh, *BODY))
-    bs = V.dofmap.index_map_bs
-    w.x.array.reshape(-1, bs)[dofs, k] = 1.0
-    w.x.scatter_reverse(la.InsertMode.add)
-    w.x.array[:] = np.minimum(w.x.array, 1.0)
-    w.x.scatter_forward()
+    w = on_facets(V, disc.mesh, BODY)
+    values = w.x.array.reshape(-1, V.dofmap.index_map_bs)
+    values[:, [j for j in range(values.shape[1]) if j != k]] = 0.0
     return w
 
 

@@ -68,16 +68,25 @@ def pin_dofs_outside(W_sub, result: MeshResult, inside: Marker, outside: Marker)
     return fem.dirichletbc(fem.Function(V), [W_dofs[free], V_dofs[free]], W_sub)
 
 
-def pin_dofs_off(W_sub, result: MeshResult, markers):
-    """Fix to zero the dofs of W_sub that lie on none of the marked facets (a field that
-    lives on a boundary only). As in pin_dofs_outside, the owners decide for the ghosts."""
-    V, to_W = W_sub.collapse()
+def on_facets(V, result: MeshResult, markers) -> fem.Function:
+    """1 at every dof (every component) of V on the marked facets, 0 elsewhere, the same on
+    every rank: marked where any rank sees such a facet, then the owner's value is copied to
+    the ghosts (a rank may hold a dof without the facet that carries it)."""
     on = fem.Function(V)
     fdim = result.mesh.topology.dim - 1
-    on.x.array[fem.locate_dofs_topological(V, fdim, facets(result, *markers))] = 1.0
+    dofs = fem.locate_dofs_topological(V, fdim, facets(result, *markers))
+    on.x.array.reshape(-1, V.dofmap.index_map_bs)[dofs] = 1.0
     on.x.scatter_reverse(la.InsertMode.add)
+    on.x.array[:] = np.minimum(on.x.array, 1.0)
     on.x.scatter_forward()
-    off = np.flatnonzero(on.x.array == 0.0).astype(np.int32)
+    return on
+
+
+def pin_dofs_off(W_sub, result: MeshResult, markers):
+    """Fix to zero the dofs of W_sub that lie on none of the marked facets (a field that
+    lives on a boundary only)."""
+    V, to_W = W_sub.collapse()
+    off = np.flatnonzero(on_facets(V, result, markers).x.array == 0.0).astype(np.int32)
     return fem.dirichletbc(fem.Function(V), [np.asarray(to_W, dtype=np.int32)[off], off],
                            W_sub)
 

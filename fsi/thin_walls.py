@@ -27,6 +27,7 @@ from fsi.spaces import (
     inlet_profile,
     measures,
     mixed_space,
+    on_facets,
     p1,
     p2_vector,
     pin_dofs_off,
@@ -119,5 +120,4 @@ def _at_ends(Ws, domain, sides, value, c):
 
 def _dofs_on(W_sub, result, marker) -> np.ndarray:
     V, to_W = W_sub.collapse()
-    fdim = result.mesh.topology.dim - 1
-    return np.asarray(to_W)[fem.locate_dofs_topological(V, fdim, result.facet_tags.find(marker))]
+    return np.asarray(to_W)[on_facets(V, result, [marker]).x.array > 0]

@@ -88,3 +88,14 @@ def test_scene_petsc_options_tune_the_iterative_solver():
     assert ksp.getTolerances()[0] == pytest.approx(1e-3)
     default = build(scenes.apply_overrides(scene, {"solver.petsc": {}})).problem.snes.getKSP()
     assert default.getTolerances()[0] == pytest.approx(1e-10)
+
+
+def test_weight_bends_the_plate_like_the_same_pressure():
+    """load.gravity acts along -z on the wall's mass: a thin plate under its weight rho g t
+    deflects as under an external pressure of that size (surface against body load)."""
+    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 6, "wall.density": 1000.0}
+    q = 100.0
+    g = q / (1000.0 * scenes.load(DEMO).geometry.t)
+    weight = deflection(**coarse, **{"load.external_pressure": 0.0, "load.gravity": g})
+    pressure = deflection(**coarse, **{"load.external_pressure": q})
+    assert weight > 0 and weight == pytest.approx(pressure, rel=1e-3)  # measured 7e-5

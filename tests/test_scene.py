@@ -51,6 +51,13 @@ def test_override_parses_toml_values_and_bare_words():
         ({"sweep": {"parameter": "load.external_pressure", "values": [1.0, -2.0]}},
          "'load.external_pressure' = -2.0"),
         ({"sweep": {"values": [1.0]}}, "'sweep.values'"),
+        ({"wall": {"model": "saint-venant-kirchhoff"}}, "'wall.poisson_ratio' = 0.5"),
+        ({"wall": {"model": "membrane"}}, "'wall.tension' = 0.0"),
+        ({"wall": {"model": "beam"}, "geometry": {"device": "membrane-3d"},
+          "fluid": {"inlet_velocity": 0.0}}, "'wall.model' = 'beam'"),
+        ({"geometry": {"device": "turek-hron", "H": 0.41}}, "'geometry.H' = 0.41"),
+        ({"geometry": {"device": "mesh-file"}}, "'geometry.mesh_file' = ''"),
+        ({"geometry": {"mesh_file": "x.msh"}}, "'geometry.mesh_file' = 'x.msh'"),
     ],
 )
 def test_bad_scene_names_key_and_value(data, fragment):
@@ -84,3 +91,12 @@ def test_scene_keys_lists_every_fixed_key(capsys):
                 "wall.youngs_modulus", "wall.model", "load.external_pressure",
                 "sweep.parameter", "sweep.values"]:
         assert key in out
+
+
+def test_shear_modulus_sets_youngs_modulus_and_a_file_gives_one(tmp_path):
+    wall = scenes.from_dict({"wall": {"shear_modulus": 0.5e6, "poisson_ratio": 0.4}}).wall
+    assert wall.youngs_modulus == pytest.approx(1.4e6) and wall.shear_modulus == 0.0
+    path = tmp_path / "both.toml"
+    path.write_text("[wall]\nshear_modulus = 1e5\nyoungs_modulus = 3e5\n")
+    with pytest.raises(scenes.SceneError, match="'wall.shear_modulus' = 100000.0"):
+        scenes.load(path)

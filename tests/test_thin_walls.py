@@ -49,17 +49,11 @@ def test_wall_shear_lowers_the_tension_downstream():
 
 def test_beam_small_deflection_is_timoshenkos_clamped_beam():
     """No flow and a tiny uniform load (deflection 1 % of t): the centre deflection of a
-    clamped-clamped plane-strain Timoshenko beam, q L^4/(384 E'I) + q L^2/(8 k G A)."""
-    scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / "luo_pedley_2007.toml"), {
-        "wall.model": "beam", "fluid.inlet_velocity": 0.0, "load.external_pressure": 1.5e-4,
-        "sweep.parameter": "", "sweep.values": [], "mesh.truncate": True, "mesh.fluid_cells": 2,
-        "mesh.membrane_cells": 1})
-    solver = build(scene)
-    solve_scene(solver)
-    g, E = scene.geometry, scene.wall.youngs_modulus
-    G, q = E / 3, scene.load.external_pressure
-    exact = q * g.L**4 / (384 * 4 * G * g.t**3 / 12) + q * g.L**2 / (8 * 5 / 6 * G * g.t)
-    assert observables(solver.disc)["max_deflection"] == pytest.approx(exact, rel=1e-3)
+    clamped plane-strain Timoshenko beam, the report's check (here on 1 and 2 ranks)."""
+    from fsi.scripts import load_script
+
+    check = load_script(ROOT / "benchmarks" / "validate.py")._timoshenko_check()
+    assert check.passed, check.row()
 
 
 def test_membrane_needs_a_tension():

@@ -9,17 +9,10 @@ from mpi4py import MPI
 
 from fsi import scene as scenes
 from fsi.observables import observables
+from fsi.references import TUREK_HRON
 from fsi.run import build, solve_scene
 
 from conftest import ROOT, env_for_subprocess
-
-# Turek & Hron 2006 (PHYSICS.md §3); tolerances 1 %, ux(A) of FSI1 3 % (it is small).
-REFERENCE = {
-    "csm1": {"displacement_A_x": (-7.187e-3, 0.01), "displacement_A_y": (-6.610e-2, 0.01)},
-    "cfd1": {"drag": (14.29, 0.01), "lift": (1.119, 0.01)},
-    "fsi1": {"displacement_A_x": (2.27e-5, 0.03), "displacement_A_y": (8.209e-4, 0.01),
-             "drag": (14.295, 0.01), "lift": (0.7638, 0.01)},
-}
 
 
 def solved(case: str, **overrides):
@@ -29,10 +22,14 @@ def solved(case: str, **overrides):
     return observables(solver.disc)
 
 
-@pytest.mark.parametrize("case", sorted(REFERENCE))
+@pytest.mark.parametrize("case", sorted(TUREK_HRON))
 def test_benchmark_within_published_tolerance(case):
+    from fsi.references import TUREK_HRON_DEMO_MESH
+
+    m = scenes.load(ROOT / "demos" / f"turek_{case}.toml").mesh
+    assert (m.membrane_cells, m.fluid_cells, m.refinement) == TUREK_HRON_DEMO_MESH
     values = solved(case)
-    for key, (reference, tolerance) in REFERENCE[case].items():
+    for key, (reference, tolerance) in TUREK_HRON[case].items():
         assert values[key] == pytest.approx(reference, rel=tolerance), (key, values[key])
 
 
