@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench stress validate clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench stress validate channel-3d clean
 
 setup:
 	bash scripts/setup
@@ -33,6 +33,11 @@ stress: setup
 # Validation report (not a test): the paper's appendix cases; regenerates docs/validation.md.
 validate: setup
 	$(ENV) python benchmarks/validate.py --out results/validation --docs docs/validation.md
+
+# 3D channel FSI (not a test): pressure drop against flow rate, narrow and wide channel,
+# beside the rigid duct; regenerates docs/channel_3d.md. About 3 minutes.
+channel-3d: setup
+	$(ENV) python benchmarks/channel_3d.py --out results/channel_3d --docs docs/channel_3d.md
 
 # Notebooks are generated from their one source, demos/notebook_*.py (outputs never stored).
 notebooks: setup

@@ -15,6 +15,7 @@ from geometry import (
     Marker,
     MeshResult,
     build_channel_2d,
+    build_channel_3d,
     build_couette_2d,
     build_membrane_3d,
     build_turek_hron,
@@ -39,6 +40,8 @@ class ChannelDomain:
     device: str = "channel"  # geometry.device
     probes: dict = field(default_factory=dict)  # name -> reference point (scaled) reported
     profile: bool = True  # the wetted wall is a membrane whose deflection profile is reported
+    width: float = 0.0  # scaled channel width of a 3D duct (0: a plane device, per unit width)
+    half_width: bool = False  # only y >= 0 of a mirror-symmetric 3D duct is meshed
 
 
 def channel_dims(scene: Scene, scales: Scales) -> tuple[ChannelDims, float, float]:
@@ -72,6 +75,8 @@ def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
         mesh = build_membrane_3d(dims.L, g.W / s, dims.t, min(g.L, g.W) / s / m.plane_cells * f,
                                  m.membrane_cells * 2**m.refinement, comm)
         return ChannelDomain(dims, 0.0, 0.0, mesh, "membrane-3d")
+    if scene.geometry.device == "channel-3d":
+        return channel_3d_domain(scene, scales, comm)
     if scene.geometry.device == "turek-hron":
         return turek_hron_domain(scene, scales, comm)
     if scene.geometry.device == "mesh-file":
@@ -90,6 +95,20 @@ def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
     dims, up, down = channel_dims(scene, scales)
     result = build_channel_2d(dims, channel_sizing(scene, scales), comm)
     return ChannelDomain(dims, up, down, result)
+
+
+def channel_3d_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
+    """The duct with its membrane: mesh.plane_cells along the membrane's shorter side (twice
+    that size at the channel's ends), mesh.fluid_cells layers across H, membrane_cells
+    through t; the rigid ends truncated as in 2D (the removed part is exact duct flow)."""
+    g, m = scene.geometry, scene.mesh
+    dims, up, down = channel_dims(scene, scales)
+    f = 0.5**m.refinement
+    h = min(g.L, g.W) / scales.length / m.plane_cells * f
+    mesh = build_channel_3d(dims, g.W / scales.length, h, 2 * h, m.fluid_cells * 2**m.refinement,
+                            m.membrane_cells * 2**m.refinement, m.half_width, comm)
+    return ChannelDomain(dims, up, down, mesh, "channel-3d", width=g.W / scales.length,
+                         half_width=m.half_width)
 
 
 def turek_hron_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:

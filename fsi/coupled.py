@@ -72,10 +72,13 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     else:
         rigid = [Marker.WALL, Marker.OBSTACLE, Marker.CLAMP]
         bcs = [
-            boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c, result)),
+            boundary_condition(Wv, result, [Marker.INLET],
+                               inlet_profile(Wv, c, result, mirror=domain.half_width)),
             boundary_condition(Wv, result, rigid),
             boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET] + rigid),
         ]
+        if domain.half_width:
+            bcs += mirror_conditions([Wv, Wu], result)
     bcs.append(pin_dofs_outside(Wp, result, inside=Marker.FLUID, outside=Marker.SOLID))
     if mixed:
         bcs.append(pin_dofs_outside(W.sub(3), result, inside=Marker.SOLID,
@@ -98,7 +101,7 @@ def couette_conditions(W, result, c, domain, scene) -> list:
     Wv, Wu = W.sub(0), W.sub(2)
     bcs = [
         boundary_condition(Wv, result, [Marker.INLET, Marker.OUTLET, Marker.LID],
-                           inlet_profile(Wv, c, shape=lambda y: y)),
+                           inlet_profile(Wv, c, shape=lambda x: x[1])),
         _pressure_level(W.sub(1), domain),
         boundary_condition(Wv, result, [Marker.CLAMP]),
         boundary_condition(Wu, result, [Marker.LID, Marker.CLAMP]),
@@ -118,6 +121,12 @@ def couette_conditions(W, result, c, domain, scene) -> list:
         bcs += [boundary_condition(Wu, result, [Marker.SIDE], held),
                 boundary_condition(Wv, result, [Marker.SIDE])]
     return bcs
+
+
+def mirror_conditions(vector_spaces, result) -> list:
+    """No flux through the mirror plane y = 0 (zero y-component of each vector field); its
+    tangential traction vanishes naturally, as on a plane of symmetry."""
+    return [boundary_condition(V.sub(1), result, [Marker.SYMMETRY]) for V in vector_spaces]
 
 
 def _pressure_level(Wp, domain):

@@ -62,7 +62,10 @@ def membrane_profile(disc: Discretisation, deformed: bool = False
 
 
 def max_nodal_deflection(disc: Discretisation) -> float:
-    """The largest deflection at any P2 node of the underside (m), on every rank."""
+    """The largest deflection at any P2 node of the underside (m), on every rank (0 for a
+    rigid wall)."""
+    if disc.parts.get("displacement") is None:
+        return 0.0
     _, d = _underside(disc)
     local = float(d.max()) if len(d) else -np.inf
     return disc.mesh.mesh.comm.allreduce(local, op=MPI.MAX) * disc.scales.length
@@ -108,7 +111,8 @@ def pressure_drop(disc: Discretisation) -> float:
 
 
 def flow_rate(disc: Discretisation) -> float:
-    """Volume flux through the outlet per unit width, m^2/s."""
+    """Volume flux through the outlet: per unit width (m^2/s) in a plane device, m^3/s
+    through a 3D duct (both halves when one is meshed)."""
     i = disc.parts.get("velocity")
     if i is None:
         return 0.0
@@ -117,6 +121,8 @@ def flow_rate(disc: Discretisation) -> float:
     v = ufl.split(disc.state)[i]
     q = _integral(disc, "outflux",
                   lambda: ufl.dot(v, ufl.FacetNormal(msh)) * ds(Marker.OUTLET))
+    if msh.geometry.dim == 3:
+        q *= (2.0 if disc.domain.half_width else 1.0) * disc.scales.length
     return q * disc.scales.velocity * disc.scales.length
 
 
@@ -135,6 +141,7 @@ def observables(disc: Discretisation) -> dict:
     mesh_map = disc.compiled["mesh_map"]
     min_det, min_quality = mesh_map() if mesh_map is not None else (1.0, 1.0)
     out.update({
+        "dimension": disc.mesh.mesh.geometry.dim,
         "pressure_drop": pressure_drop(disc),
         "flow_rate": flow_rate(disc),
         "min_mesh_jacobian": min_det,
@@ -205,8 +212,9 @@ _HEADLINE = [("max_deflection", "max deflection", "m"), ("min_gap", "min gap", "
 
 def headline(values: dict) -> str:
     """'max deflection 1.2e-05 m, pressure drop ...' from observables or a summary."""
-    parts = [f"{text} {values[k]:.6g} {unit}" for k, text, unit in _HEADLINE
-             if values.get(k) is not None]
+    three_d = values.get("dimension") == 3  # a duct's flow rate is a volume flux
+    parts = [f"{text} {values[k]:.6g} {'m^3/s' if three_d and k == 'flow_rate' else unit}"
+             for k, text, unit in _HEADLINE if values.get(k) is not None]
     for key, v in values.items():
         if key.startswith("displacement_") and isinstance(v, list):
             parts.append(f"{key.replace('_', ' ')} ({', '.join(f'{x:.6g}' for x in v)}) m")

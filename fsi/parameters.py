@@ -14,6 +14,7 @@ from dolfinx import fem
 from petsc4py import PETSc
 
 from fsi.physics import Scales
+from fsi.rigid_channel import mortensen_factor
 from fsi.scene import Scene
 
 
@@ -28,6 +29,9 @@ class Coefficients:
         self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
         self.p_under, self.gravity, self.rho_s, self.tension = c(), c(), c(), c()
         self.ramp.value = 1.0
+        # Rigid duct flow needs 1/c(W/H) times plane Poiseuille flow's pressure gradient.
+        g = scene.geometry
+        self.duct = (1.0 / mortensen_factor(g.W / g.H) if g.device == "channel-3d" else 1.0)
         self.nu = scene.wall.poisson_ratio
         # 1/kappa (scaled) of a compressible wall; None keeps the incompressible form exact.
         self.compliance = c() if self.nu < 0.5 else None
@@ -95,8 +99,9 @@ class Coefficients:
 
     def poiseuille_drop(self, length: float):
         """Plane Poiseuille pressure drop over a (scaled) channel length, 12 eta U L / H^2 with
-        H = 1: what a rigid section that is not meshed contributes."""
-        return 12.0 * self.eta * self.inflow * length
+        H = 1 (in a duct divided by Mortensen's c(W/H)): what a rigid section that is not
+        meshed contributes."""
+        return 12.0 * self.duct * self.eta * self.inflow * length
 
     def poiseuille_drop_value(self, length: float) -> float:
-        return 12.0 * float(self.eta.value) * self.inflow_value() * length
+        return 12.0 * self.duct * float(self.eta.value) * self.inflow_value() * length

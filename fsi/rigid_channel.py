@@ -28,3 +28,20 @@ def pressure_drop(Q: float, W: float, H: float, eta: float, L: float,
     """The pressure drop that drives Q; two_dimensional=True takes c = 1 (infinite width)."""
     c = 1.0 if two_dimensional else mortensen_factor(W / H)
     return 12 * eta * L * Q / (H**3 * W * c)
+
+
+def duct_profile(y, z, aspect: float, terms: int = 100):
+    """The fully developed velocity of unit mean in a rigid duct |y| <= aspect/2, 0 <= z <= 1
+    (lengths in units of its height H; Mortensen et al.'s series, divided by its mean
+    pi^3 c / 48). cosh(n pi y)/cosh(n pi W/2) is written with decaying exponentials, which
+    do not overflow in wide ducts."""
+    import numpy as np
+
+    y, z = np.abs(np.asarray(y, dtype=float)), np.asarray(z, dtype=float)
+    half = aspect / 2
+    v = np.zeros(np.broadcast(y, z).shape)
+    for n in range(1, 2 * terms, 2):
+        a = n * math.pi
+        ratio = np.exp(a * (y - half)) * (1 + np.exp(-2 * a * y)) / (1 + math.exp(-2 * a * half))
+        v += (1 - ratio) * np.sin(a * z) / n**3
+    return v * 48.0 / (math.pi**3 * mortensen_factor(aspect))

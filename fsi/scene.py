@@ -111,8 +111,10 @@ class Geometry:
         "over a solid layer of thickness t, length L; Lu, Ld unused) or 'membrane-3d' (a "
         "plate L x W x t clamped on its four sides, pressure on top, no fluid) or "
         "'turek-hron' (Turek & Hron's cylinder and flag; its dimensions are the benchmark's) "
-        "or 'mesh-file' (your own gmsh geometry, geometry.mesh_file)",
-        _one_of("channel", "couette", "membrane-3d", "turek-hron", "mesh-file"),
+        "or 'mesh-file' (your own gmsh geometry, geometry.mesh_file) or 'channel-3d' (the "
+        "channel device in 3D: a duct H x W, the membrane L x W x t over its middle section, "
+        "clamped on its four sides)",
+        _one_of("channel", "couette", "membrane-3d", "turek-hron", "mesh-file", "channel-3d"),
     )
     mesh_file: str = param(
         "", "-", "mesh-file device: a gmsh .geo or .msh file (path relative to the scene "
@@ -129,7 +131,8 @@ class Geometry:
                      "characteristic height)", _positive)
     L: float = param(1e-3, "m", "membrane length", _positive)
     t: float = param(60e-6, "m", "membrane thickness", _positive)
-    W: float = param(3e-3, "m", "membrane width (membrane-3d device only)", _positive)
+    W: float = param(3e-3, "m", "membrane (and channel) width (membrane-3d and channel-3d "
+                     "devices only)", _positive)
     Lu: float = param(14e-3, "m", "rigid channel length upstream of the membrane", _positive)
     Ld: float = param(14e-3, "m", "rigid channel length downstream of the membrane", _positive)
 
@@ -206,11 +209,16 @@ class Mesh:
     corner_factor: float = param(
         8.0, "-", "membrane cell size / cell size at the membrane corners", _positive
     )
-    fluid_cells: int = param(2, "-", "cells across the channel height far from the membrane",
+    fluid_cells: int = param(2, "-", "cells across the channel height far from the membrane "
+                             "(channel-3d: layers across the height, everywhere)", _positive)
+    plane_cells: int = param(16, "-", "membrane-3d and channel-3d: cells along the membrane's "
+                             "shorter side, in its plane (membrane_cells is the number of "
+                             "layers through t); channel-3d's ends have cells twice as large",
                              _positive)
-    plane_cells: int = param(16, "-", "membrane-3d: cells along the plate's shorter side, in "
-                             "its plane (membrane_cells is the number of layers through t)",
-                             _positive)
+    half_width: bool = param(
+        True, "-", "channel-3d: mesh the half y >= 0 of the (mirror-symmetric) device, with "
+        "symmetry conditions on y = 0; false meshes the whole width",
+    )
     refinement: int = param(0, "-", "halve every cell size this many times", _non_negative)
     truncate: bool = param(
         True, "-", "mesh only rigid_length of the rigid channel each side; the rest is exact "

@@ -14,7 +14,7 @@ from dolfinx import fem
 from forms import loads
 from fsi import walls
 from fsi.channel import restrict
-from fsi.coupled import fluid_rows
+from fsi.coupled import fluid_rows, mirror_conditions
 from fsi.discretisation import Discretisation
 from fsi.spaces import boundary_condition, inlet_profile, measures, mixed_space, p1, p2_vector
 from geometry import Marker
@@ -46,6 +46,8 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
         # n is the solid's outward normal: on the underside it points into the channel.
         R += loads.follower_pressure(u, phi, c.underside_load, n, ds(Marker.INTERFACE))
     bcs = [boundary_condition(W.sub(0), result, [Marker.CLAMP])]
+    if domain.half_width:
+        bcs += mirror_conditions([W.sub(0)], result)
     parts = {"displacement": 0, "solid_pressure": 1} if mixed else {"displacement": 0}
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
@@ -62,9 +64,12 @@ def build_fluid(domain, coefficients, physics, scales, scene) -> Discretisation:
     R, momentum = fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n)
     Wv = W.sub(0)
     bcs = [
-        boundary_condition(Wv, result, [Marker.INLET], inlet_profile(Wv, c, result)),
+        boundary_condition(Wv, result, [Marker.INLET],
+                           inlet_profile(Wv, c, result, mirror=domain.half_width)),
         boundary_condition(Wv, result, [Marker.WALL, Marker.OBSTACLE, Marker.INTERFACE]),
     ]
+    if domain.half_width:
+        bcs += mirror_conditions([Wv], result)
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
         bcs=bcs, coefficients=c, parts={"velocity": 0, "pressure": 1}, momentum=momentum,

@@ -7,6 +7,7 @@ from geometry.channel2d import (
     build_channel_2d,
     build_straight_channel_2d,
 )
+from geometry.channel3d import build_channel_3d
 from geometry.couette2d import build_couette_2d
 from geometry.membrane3d import build_membrane_3d
 from geometry.mesh_file import MeshFileError, read_mesh_file, roles_present
@@ -22,6 +23,7 @@ __all__ = [
     "TurekHronDims",
     "TurekHronSizing",
     "build_channel_2d",
+    "build_channel_3d",
     "build_couette_2d",
     "build_membrane_3d",
     "build_straight_channel_2d",

@@ -30,6 +30,7 @@ class Marker(IntEnum):
     LID = 17  # a moving rigid wall (the Couette cell's lid)
     SIDE = 18  # the ends of the Couette cell's solid layer
     OBSTACLE = 19  # a rigid body in the flow whose drag and lift are reported (a cylinder)
+    SYMMETRY = 20  # a mirror plane of the device (the 3D channel's y = 0 when half is meshed)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,180 @@
+"""3D channel FSI: pressure drop against flow rate for a narrow and a wide channel, beside
+the rigid-duct prediction (Mortensen et al. 2005) - the paper's Fig. 7 finding - and the same
+mesh with a rigid wall, which separates the membrane's effect from the discretisation's.
+
+    scripts/fsi-env python benchmarks/channel_3d.py [--coarse] [--out results/channel_3d]
+                                                    [--docs docs/channel_3d.md]
+    make channel-3d
+
+Water, no chamber pressure (the flow's own pressure pushes the membrane out), the paper's
+29 mm channel, flow rates up to 100 ml/h in both widths. Prints a table, writes
+channel_3d.json and channel_3d.png; with --docs the table replaces the generated part of
+that file. --coarse runs a smoke version (what the tests run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+ML_PER_HOUR = 1e-6 / 3600.0
+WIDTHS = {"narrow": 0.5e-3, "wide": 3e-3}
+FLOWS_ML_H = (20.0, 40.0, 60.0, 80.0, 100.0)
+# In-plane cell size over the membrane (m), layers across H and through t.
+MESH = {"full": (0.1e-3, 2, 1), "fine": (0.05e-3, 4, 2), "coarse": (0.25e-3, 1, 1)}
+
+
+def _scene(width: float, flows, mesh: str, rigid: bool):
+    from fsi import scene as scenes
+
+    h, layers, wall_layers = MESH[mesh]
+    base = scenes.load(ROOT / "demos" / "channel_3d.toml")
+    g = base.geometry
+    velocities = [q * ML_PER_HOUR / (g.H * width) for q in flows]
+    overrides = {"geometry.W": width, "mesh.plane_cells": max(1, round(min(g.L, width) / h)),
+                 "mesh.fluid_cells": layers, "mesh.membrane_cells": wall_layers,
+                 "fluid.inlet_velocity": velocities[-1]}
+    if len(velocities) > 1:
+        overrides.update({"sweep.parameter": "fluid.inlet_velocity",
+                          "sweep.values": velocities})
+    if rigid:
+        overrides["wall.model"] = "rigid"
+    return scenes.apply_overrides(base, overrides)
+
+
+def _outward(folder: Path, k: int, swept: bool) -> float:
+    """The largest outward deflection of the membrane's centreline (m) at sweep value k."""
+    path = folder / (f"profile_{k:03d}.csv" if swept else "profile.csv")
+    if not path.exists():
+        return 0.0
+    with path.open() as f:
+        return max(0.0, -min(float(r["deflection_m"]) for r in csv.DictReader(f)))
+
+
+def series(width: float, flows, mesh: str, out: Path) -> dict:
+    """Delta p against Q of the deformable and the rigid channel on the same mesh."""
+    from fsi import rigid_channel
+    from fsi.run import run
+
+    rows = {}
+    for rigid in (False, True):
+        scene = _scene(width, flows, mesh, rigid)
+        folder = out / f"{mesh}_{width * 1e3:g}mm_{'rigid' if rigid else 'fsi'}"
+        t0 = time.perf_counter()
+        summary = run(scene, folder, write_fields=False)
+        seconds = time.perf_counter() - t0
+        swept = summary["sweep"] is not None
+        values = summary["sweep"] if swept else [summary]
+        rows["rigid" if rigid else "fsi"] = {
+            "pressure_drop": [r["pressure_drop"] for r in values],
+            "flow_rate": [r["flow_rate"] for r in values],
+            "outward_deflection": [_outward(folder, k, swept) for k in range(len(values))],
+            "dofs": summary["dofs"], "seconds": seconds,
+            "newton_iterations": summary["newton_iterations"],
+        }
+    g = scene.geometry
+    length = g.Lu + g.L + g.Ld
+    rows["mortensen"] = [rigid_channel.pressure_drop(q * ML_PER_HOUR, width, g.H,
+                                                     scene.fluid.viscosity, length)
+                         for q in flows]
+    rows["flows_ml_h"] = list(flows)
+    rows["width_m"] = width
+    return rows
+
+
+def table(results: dict) -> str:
+    lines = ["| channel | mesh | dofs | Q (ml/h) | Δp FSI (Pa) | Δp rigid, same mesh (Pa) | "
+             "Δp Mortensen (Pa) | FSI vs Mortensen | rigid vs Mortensen | FSI vs rigid | "
+             "outward deflection (µm) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for key, s in results["series"].items():
+        name, mesh = key.split("/")
+        for k, q in enumerate(s["flows_ml_h"]):
+            fsi, rig, mort = (s["fsi"]["pressure_drop"][k], s["rigid"]["pressure_drop"][k],
+                              s["mortensen"][k])
+            lines.append(
+                f"| {name} ({s['width_m'] * 1e3:g} mm) | {mesh} | {s['fsi']['dofs']} | {q:g} | "
+                f"{fsi:.2f} | {rig:.2f} | {mort:.2f} | {fsi / mort - 1:+.3%} | "
+                f"{rig / mort - 1:+.3%} | {fsi / rig - 1:+.3%} | "
+                f"{s['fsi']['outward_deflection'][k] * 1e6:.2f} |")
+    return "\n".join(lines)
+
+
+def plot(results: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for (key, s), color in zip(results["series"].items(), ("C0", "C1", "C2")):
+        name, mesh = key.split("/")
+        q = s["flows_ml_h"]
+        label = f"{name} {s['width_m'] * 1e3:g} mm ({mesh} mesh)"
+        axes[0].plot(q, s["fsi"]["pressure_drop"], "o--", color=color, label=f"FSI, {label}")
+        axes[0].plot(q, s["mortensen"], "-", color=color, lw=0.8,
+                     label=f"rigid duct (Mortensen), {name}")
+        axes[1].plot(q, [100 * (f / m - 1) for f, m in zip(s["fsi"]["pressure_drop"],
+                                                           s["mortensen"])],
+                     "o--", color=color, label=f"FSI, {label}")
+        axes[1].plot(q, [100 * (r / m - 1) for r, m in zip(s["rigid"]["pressure_drop"],
+                                                           s["mortensen"])],
+                     "x:", color=color, label=f"rigid wall, same mesh, {name}")
+    axes[0].set_ylabel("pressure drop Δp [Pa]")
+    axes[1].set_ylabel("Δp / Δp Mortensen − 1 [%]")
+    for ax in axes:
+        ax.set_xlabel("flow rate Q [ml/h]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def main(out: str = "results/channel_3d", docs: str | None = None,
+         coarse: bool = False) -> dict:
+    from mpi4py import MPI
+
+    out = Path(out)
+    runs = ([("narrow", "coarse", FLOWS_ML_H[-1:]), ("wide", "coarse", FLOWS_ML_H[-1:])]
+            if coarse else
+            [("narrow", "full", FLOWS_ML_H), ("wide", "full", FLOWS_ML_H),
+             ("narrow", "fine", FLOWS_ML_H[-1:])])
+    results = {"series": {f"{name}/{mesh}": series(WIDTHS[name], flows, mesh, out)
+                          for name, mesh, flows in runs}}
+    text = table(results)
+    if MPI.COMM_WORLD.rank == 0:
+        print(text)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "channel_3d.json").write_text(json.dumps(results, indent=2) + "\n")
+        plot(results, out / "channel_3d.png")
+        if docs:
+            _update_docs(Path(docs), text, out / "channel_3d.png")
+    return results
+
+
+def _update_docs(path: Path, text: str, figure: Path) -> None:
+    begin, end = "<!-- channel-3d:begin -->", "<!-- channel-3d:end -->"
+    doc = path.read_text()
+    head, rest = doc.split(begin)
+    _, tail = rest.split(end)
+    path.write_text(f"{head}{begin}\n{text}\n{end}{tail}")
+    target = path.parent / path.stem / figure.name
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_bytes(figure.read_bytes())
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="results/channel_3d")
+    parser.add_argument("--docs", default=None)
+    parser.add_argument("--coarse", action="store_true")
+    args = parser.parse_args()
+    main(args.out, args.docs, args.coarse)

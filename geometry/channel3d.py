@@ -1,0 +1,90 @@
+"""3D deformable microchannel: a rectangular duct H x W whose top wall has a membrane
+L x W x t over its middle section, spanning the width and clamped on its four sides.
+
+x along the channel, y across its width, z up: channel [-(Lu + L/2), L/2 + Ld] x [y0, W/2] x
+[0, H], membrane [-L/2, L/2] x [y0, W/2] x [H, H + t]; origin on the floor below the membrane
+centre. y0 = -W/2 for the whole width, or 0 for the half y >= 0 (the device is symmetric about
+y = 0; that plane is then tagged SYMMETRY).
+
+The plan (z = 0) is triangulated, fine over the membrane and coarser towards the ends, and
+extruded through the height in layers, then the membrane's part of the roof through t: a thin
+duct needs few cells across its height but many along it, and the extrusion keeps the fluid
+and the membrane conforming on their shared face.
+"""
+
+from __future__ import annotations
+
+from mpi4py import MPI
+
+import gmsh
+
+from geometry.channel2d import ChannelDims, Marker
+from geometry.meshing import MeshResult, gmsh_session, to_dolfinx
+
+
+def build_channel_3d(dims: ChannelDims, W: float, h_membrane: float, h_far: float,
+                     fluid_layers: int, membrane_layers: int, half: bool = True,
+                     comm: MPI.Comm = MPI.COMM_WORLD) -> MeshResult:
+    H, L, t, Lu, Ld = dims.H, dims.L, dims.t, dims.Lu, dims.Ld
+    xs = [-(Lu + L / 2), -L / 2, L / 2, L / 2 + Ld]
+    ys = [0.0, W / 2] if half else [-W / 2, 0.0, W / 2]  # a line on y = 0: centreline nodes
+    sizes = [h_far, h_membrane, h_membrane, h_far]
+    eps = 1e-3 * min(H, L, t, W)
+    with gmsh_session(comm) as model:
+        if comm.rank == 0:
+            geo = model.geo
+            pts = [[geo.addPoint(x, y, 0.0, h) for y in ys] for x, h in zip(xs, sizes)]
+            along = [[geo.addLine(pts[i][j], pts[i + 1][j]) for j in range(len(ys))]
+                     for i in range(3)]
+            across = [[geo.addLine(pts[i][j], pts[i][j + 1]) for j in range(len(ys) - 1)]
+                      for i in range(4)]
+            plan = {}  # (i, j) -> surface of the plan between xs[i..i+1], ys[j..j+1]
+            for i in range(3):
+                for j in range(len(ys) - 1):
+                    loop = geo.addCurveLoop([along[i][j], across[i + 1][j],
+                                             -along[i][j + 1], -across[i][j]])
+                    plan[i, j] = geo.addPlaneSurface([loop])
+            roofs = []
+            for (i, j), s in plan.items():
+                out = geo.extrude([(2, s)], 0, 0, H, numElements=[fluid_layers])
+                if i == 1:
+                    roofs.append(out[0])  # the top face of the extruded volume
+            for roof in roofs:
+                geo.extrude([roof], 0, 0, t, numElements=[membrane_layers])
+            geo.synchronize()
+
+            def inside(xa, ya, za, xb, yb, zb, dim):
+                return [e[1] for e in model.getEntitiesInBoundingBox(
+                    xa - eps, ya - eps, za - eps, xb + eps, yb + eps, zb + eps, dim=dim)]
+
+            x0, x1, y0, y1 = xs[0], xs[-1], ys[0], ys[-1]
+            fluid = inside(x0, y0, 0, x1, y1, H, 3)
+            solid = inside(-L / 2, y0, H, L / 2, y1, H + t, 3)
+            interface = inside(-L / 2, y0, H, L / 2, y1, H, 2)
+            roof = [s for s in inside(x0, y0, H, x1, y1, H, 2) if s not in interface]
+            sidewalls = inside(x0, y1, 0, x1, y1, H, 2)
+            if not half:
+                sidewalls += inside(x0, y0, 0, x1, y0, H, 2)
+            clamp = (inside(-L / 2, y0, H, -L / 2, y1, H + t, 2)
+                     + inside(L / 2, y0, H, L / 2, y1, H + t, 2)
+                     + inside(-L / 2, y1, H, L / 2, y1, H + t, 2))
+            if not half:
+                clamp += inside(-L / 2, y0, H, L / 2, y0, H + t, 2)
+            groups = [
+                (Marker.INLET, inside(x0, y0, 0, x0, y1, H, 2), "inlet"),
+                (Marker.OUTLET, inside(x1, y0, 0, x1, y1, H, 2), "outlet"),
+                (Marker.WALL, inside(x0, y0, 0, x1, y1, 0, 2) + roof + sidewalls, "wall"),
+                (Marker.INTERFACE, interface, "interface"),
+                (Marker.CLAMP, clamp, "clamp"),
+                (Marker.TOP, inside(-L / 2, y0, H + t, L / 2, y1, H + t, 2), "top"),
+            ]
+            if half:
+                groups.append((Marker.SYMMETRY, inside(x0, 0, 0, x1, 0, H + t, 2),
+                               "symmetry"))
+            model.addPhysicalGroup(3, fluid, Marker.FLUID, "fluid")
+            model.addPhysicalGroup(3, solid, Marker.SOLID, "solid")
+            for tag, surfaces, name in groups:
+                model.addPhysicalGroup(2, surfaces, tag, name)
+            gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+            model.mesh.generate(3)
+        return to_dolfinx(model, comm, gdim=3)

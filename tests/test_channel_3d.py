@@ -1,0 +1,113 @@
+"""The 3D channel (channel-3d): rigid duct flow converging to Mortensen's solution, the
+mirror-plane half against the whole width, its membrane alone against the membrane-3d plate,
+the sign of the membrane's effect on the pressure drop, and 1 against 2 ranks."""
+
+import importlib.util
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from fsi import rigid_channel
+from fsi import scene as scenes
+from fsi.observables import membrane_profile, observables
+from fsi.run import build, solve_scene
+
+from conftest import ROOT, env_for_subprocess
+
+DEMO = ROOT / "demos" / "channel_3d.toml"
+COARSE = {"mesh.plane_cells": 2, "mesh.fluid_cells": 1, "mesh.membrane_cells": 1}
+
+
+def solved(**overrides):
+    solver = build(scenes.apply_overrides(scenes.load(DEMO), overrides))
+    solve_scene(solver)
+    X, d = membrane_profile(solver.disc)
+    return observables(solver.disc), X, d
+
+
+def test_rigid_duct_pressure_drop_converges_to_mortensen():
+    """A short rigid duct, meshed whole: the inflow carries exactly Q on every mesh, and the
+    pressure drop converges to Mortensen's at more than second order."""
+    g = scenes.load(DEMO).geometry
+    short = {"wall.model": "rigid", "geometry.Lu": 0.6e-3, "geometry.Ld": 0.6e-3,
+             "mesh.truncate": False}
+    Q = 5e-2 * g.H * g.W
+    exact = rigid_channel.pressure_drop(Q, g.W, g.H, 1e-3, 0.6e-3 + g.L + 0.6e-3)
+    errors = []
+    for n in (1, 2, 4):
+        obs, _, _ = solved(**short, **{"mesh.plane_cells": 2 * n, "mesh.fluid_cells": n})
+        assert obs["flow_rate"] == pytest.approx(Q, rel=1e-10)
+        errors.append(abs(obs["pressure_drop"] / exact - 1))
+    rates = [math.log2(a / b) for a, b in zip(errors, errors[1:])]
+    assert errors[-1] < 5e-3 and min(rates) > 2.5, (errors, rates)
+
+
+def test_half_width_with_mirror_plane_matches_the_whole_width():
+    """Without its mirror conditions the half would leak flow and free the membrane's edge:
+    both would move the results by far more than the 1 % allowed here."""
+    half, Xh, dh = solved(**COARSE)
+    whole, Xw, dw = solved(**COARSE, **{"mesh.half_width": False})
+    assert half["flow_rate"] == pytest.approx(whole["flow_rate"], rel=1e-10)
+    assert half["pressure_drop"] == pytest.approx(whole["pressure_drop"], rel=1e-3)
+    assert dh.min() < 0 and dh.min() == pytest.approx(dw.min(), rel=1e-2)
+
+
+def test_membrane_alone_matches_the_membrane_3d_plate():
+    """No flow: the channel's membrane is the clamped plate of the membrane-3d device."""
+    common = {"load.external_pressure": 10e3, "geometry.W": 1e-3, "mesh.plane_cells": 8,
+              "mesh.membrane_cells": 2, "wall.poisson_ratio": 0.495, "fluid.inlet_velocity": 0}
+    channel, _, _ = solved(**common)
+    solver = build(scenes.apply_overrides(scenes.load(ROOT / "demos" / "membrane_3d.toml"),
+                                          common))
+    solve_scene(solver)
+    plate = observables(solver.disc)["max_deflection"]
+    assert channel["max_deflection"] == pytest.approx(plate, rel=0.02)
+
+
+def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
+    """The flow's pressure pushes an unloaded membrane out (a wider duct: a lower pressure
+    drop than the rigid one on the same mesh); a chamber pressure pushes it in (higher)."""
+    rigid, _, _ = solved(**COARSE, **{"wall.model": "rigid"})
+    out, _, d_out = solved(**COARSE)
+    pushed, _, d_in = solved(**COARSE, **{"load.external_pressure": 8e3})
+    assert d_out.max() <= 0 < -d_out.min() and d_in.max() > 0
+    assert out["pressure_drop"] < rigid["pressure_drop"] < pushed["pressure_drop"]
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
+def test_one_and_two_ranks_agree(shared_tmp):
+    results = {}
+    for n in (1, 2):
+        out = shared_tmp / f"n{n}"
+        cmd = ["mpirun", "-n", str(n), "fsi", "run", str(DEMO), "--out", str(out), "--quiet",
+               "--no-fields"] + [a for k, v in COARSE.items() for a in ("--set", f"{k}={v}")]
+        subprocess.run(cmd, check=True, env=env_for_subprocess())
+        results[n] = (json.loads((out / "summary.json").read_text()),
+                      np.loadtxt(out / "profile.csv", delimiter=",", skiprows=1))
+    for key in ("pressure_drop", "flow_rate"):
+        assert results[2][0][key] == pytest.approx(results[1][0][key], rel=1e-8), key
+    np.testing.assert_allclose(results[2][1], results[1][1], rtol=1e-6, atol=1e-13)
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the benchmark runs serially")
+def test_benchmark_smoke(tmp_path):
+    spec = importlib.util.spec_from_file_location("channel_3d",
+                                                  ROOT / "benchmarks" / "channel_3d.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    docs = tmp_path / "channel_3d.md"
+    docs.write_text("# 3D\n<!-- channel-3d:begin -->\nold\n<!-- channel-3d:end -->\ntail\n")
+    result = bench.main(out=str(tmp_path), docs=str(docs), coarse=True)
+    assert json.loads((tmp_path / "channel_3d.json").read_text()) == result
+    for name in ("narrow/coarse", "wide/coarse"):
+        s = result["series"][name]
+        assert s["fsi"]["pressure_drop"][-1] < s["rigid"]["pressure_drop"][-1]
+        assert s["fsi"]["outward_deflection"][-1] > 0
+        assert s["rigid"]["pressure_drop"][-1] == pytest.approx(s["mortensen"][-1], rel=0.05)
+    text = docs.read_text()
+    assert "old" not in text and "| narrow (0.5 mm) | coarse |" in text
+    assert (tmp_path / "channel_3d" / "channel_3d.png").stat().st_size > 0
