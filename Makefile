@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench stress validate channel-3d clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench stress validate channel-3d scaling clean
 
 setup:
 	bash scripts/setup
@@ -38,6 +38,11 @@ validate: setup
 # beside the rigid duct; regenerates docs/channel_3d.md. About 3 minutes.
 channel-3d: setup
 	$(ENV) python benchmarks/channel_3d.py --out results/channel_3d --docs docs/channel_3d.md
+
+# 3D solver scaling (not a test): iterations, time and memory against dofs, 1 and 2 ranks,
+# direct and iterative; regenerates its table in docs/performance.md. About 15 minutes.
+scaling: setup
+	$(ENV) python benchmarks/scaling_3d.py --out results/scaling_3d --docs docs/performance.md
 
 # Notebooks are generated from their one source, demos/notebook_*.py (outputs never stored).
 notebooks: setup

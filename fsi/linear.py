@@ -5,11 +5,17 @@ the displacement block by smoothed-aggregation AMG (GAMG) that knows the rigid-b
 pressure block by Jacobi on the 'selfp' Schur approximation. MUMPS stays the default: this is
 for problems a direct factorisation does not fit in memory. Measured on the paper's membrane
 (60 um plate, W = 3 mm, 59k dofs, nu = 0.495): 70-150 Krylov iterations per Newton step, the
-first full load step beyond 500 (so continuation halves it), 221 s against 15 s with MUMPS;
-thin, nearly incompressible plates are hard for AMG, and the tuning (and its iteration counts
-under refinement) is still open. The scene's solver.petsc overrides any of these options
-(measured at 8 plane cells: ksp_rtol = 1e-6 gives the same deflection to 1e-13 in 61 s
-instead of 83 s; more smoothing and a GAMG threshold of 0.01 save Newton iterations, not time).
+first full load step beyond 500 (so continuation halves it), 221 s against 15 s with MUMPS.
+The scene's solver.petsc overrides any of these options (measured at 8 plane cells:
+ksp_rtol = 1e-6 gives the same deflection to 1e-13 in 61 s instead of 83 s; more smoothing
+and a GAMG threshold of 0.01 save Newton iterations, not time).
+
+What limits it is the Schur complement, not the AMG: at 4 plane cells, with both blocks
+solved exactly (MUMPS on the displacement block, LU on the 'selfp' matrix) FGMRES still needs
+35-123 iterations per Newton step (GAMG: 180-365), and the pressure mass matrix scaled by
+1/G + 1/kappa does no better (30-124). The inf-sup constant of a thin domain falls with its
+aspect ratio (t/L = 0.06 here), so neither approximation is close to the true Schur
+complement of this plate; a preconditioner that is robust in t/L is the open problem.
 """
 
 from __future__ import annotations
@@ -83,6 +89,9 @@ def use_iterative(problem, state: fem.Function, displacement: int, pressure: int
             coords = V.tabulate_dof_coordinates()[j // bs, : W.mesh.geometry.dim]
             nullspace = _rigid_body_modes(coords, j % bs, comm)
     # PCFIELDSPLIT attaches a near-nullspace composed on a field's IS to that block.
+    # A node's components are consecutive in the block (dolfinx keeps them together), so the
+    # block is made of 3x3 (2x2) node blocks: GAMG aggregates nodes, not single components.
+    fields["u"].setBlockSize(W.mesh.geometry.dim)
     fields["u"].compose("nearnullspace", nullspace)
     problem._iterative_keep = (fields, nullspace)  # alive as long as the solver
     ksp = problem.snes.getKSP()

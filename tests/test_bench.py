@@ -34,3 +34,25 @@ def test_bench_smoke(tmp_path):
     text = docs.read_text()
     assert "old" not in text and "| m1 f1 c2 |" in text and text.endswith("tail\n")
     assert "| m4 f10 r0 |" in text
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
+def test_scaling_smoke(tmp_path):
+    """The 3D scaling harness (quick cases): its table, JSON and the docs block it rewrites;
+    the iterative and the direct solver give the same plate deflection."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("scaling", ROOT / "benchmarks" /
+                                                  "scaling_3d.py")
+    scaling = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(scaling)
+    docs = tmp_path / "performance.md"
+    docs.write_text("x\n<!-- scaling:begin -->\nold\n<!-- scaling:end -->\ntail\n")
+    result = scaling.main(out=str(tmp_path), docs=str(docs), quick=True)
+    assert json.loads((tmp_path / "scaling_3d.json").read_text()) == result
+    direct, iterative, channel = result["cases"]
+    assert iterative["max_deflection"] == pytest.approx(direct["max_deflection"], rel=1e-6)
+    assert max(iterative["krylov_per_newton_step"]) > 1  # Krylov counts are recorded
+    assert channel["outward_deflection"] > 0 and channel["peak_memory_mb"] > 0
+    text = docs.read_text()
+    assert "old" not in text and "| membrane, 4 plane cells, iterative | 1 |" in text

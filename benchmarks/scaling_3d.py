@@ -1,0 +1,155 @@
+"""3D solver scaling: Krylov and Newton iterations against refinement, time and memory against
+dofs, 1 against 2 MPI ranks, for the direct (MUMPS) and the iterative solver.
+
+    scripts/fsi-env python benchmarks/scaling_3d.py [--quick] [--out results/scaling_3d]
+                                                    [--docs docs/performance.md]
+    make scaling
+
+Cases: the 3D membrane (demos/membrane_3d.toml, W = 3 mm, 10 kPa) refined in its plane, and
+the 3D channel (demos/channel_3d.toml). Each case runs in its own `mpirun -n N` process after
+an untimed warm-up solve on a tiny mesh (so JIT compilation is not timed); peak memory is the
+sum over ranks of their maximum resident size. One timing per case: on these machines single
+timings vary by 20-30 %. Prints a table, writes scaling_3d.json; with --docs the table
+replaces the generated part of docs/performance.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+MEMBRANE = ROOT / "demos" / "membrane_3d.toml"
+CHANNEL = ROOT / "demos" / "channel_3d.toml"
+ITERATIVE = {"solver.linear_solver": "iterative"}
+# (name, scene, overrides, ranks)
+CASES = (
+    [(f"membrane, {n} plane cells, direct", MEMBRANE, {"mesh.plane_cells": n}, r)
+     for n in (4, 8, 16, 32) for r in (1, 2)]
+    + [(f"membrane, {n} plane cells, iterative", MEMBRANE,
+        {"mesh.plane_cells": n, **ITERATIVE}, r) for n, r in ((4, 1), (8, 1), (16, 1), (8, 2))]
+    + [(f"channel, {mesh}, direct", CHANNEL, overrides, r)
+       for mesh, overrides in (("0.1 mm cells", {}),
+                               ("0.05 mm cells", {"mesh.plane_cells": 10, "mesh.fluid_cells": 4,
+                                                  "mesh.membrane_cells": 2}))
+       for r in (1, 2)]
+)
+QUICK = [c for c in CASES if "4 plane" in c[0] and c[3] == 1] + [
+    ("channel, coarse, direct", CHANNEL, {"mesh.plane_cells": 2, "mesh.fluid_cells": 1}, 1)]
+# The largest 3D problem solved here (its own row; about 4 minutes and 7 GB).
+LARGEST = ("membrane, 48 plane cells, direct", MEMBRANE, {"mesh.plane_cells": 48}, 1)
+
+
+def measure(scene_file: Path, overrides: dict) -> dict:
+    """One case in this (MPI) process: an untimed warm-up, then one timed build and solve."""
+    from mpi4py import MPI
+
+    from fsi import scene as scenes
+    from fsi.observables import membrane_profile, observables
+    from fsi.run import build, solve_scene
+
+    comm = MPI.COMM_WORLD
+    scene = scenes.apply_overrides(scenes.load(scene_file), overrides)
+    warm = {"mesh.plane_cells": 2, "mesh.fluid_cells": 1, "mesh.membrane_cells": 1}
+    solve_scene(build(scenes.apply_overrides(scene, warm)))
+    comm.barrier()
+    t0 = time.perf_counter()
+    solver = build(scene)
+    comm.barrier()
+    t1 = time.perf_counter()
+    steps = []
+    solver.problem.snes.setMonitor(
+        lambda snes, it, norm: steps.append(snes.getKSP().getIterationNumber()) if it else None)
+    solve_scene(solver)
+    comm.barrier()
+    t2 = time.perf_counter()
+    obs = observables(solver.disc)
+    _, d = membrane_profile(solver.disc)
+    memory = comm.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+    return {"ranks": comm.size, "dofs": solver.dofs, "build_s": t1 - t0, "solve_s": t2 - t1,
+            "newton_steps": len(steps), "krylov_per_newton_step": steps,
+            "peak_memory_mb": memory, "kb_per_dof": memory * 1024 / solver.dofs,
+            "max_deflection": obs["max_deflection"],
+            # The channel's membrane bulges out: its largest outward deflection.
+            "outward_deflection": float(max(0.0, -d.min())) if len(d) else 0.0,
+            "pressure_drop": obs["pressure_drop"]}
+
+
+def _child(scene_file: Path, overrides: dict, ranks: int) -> dict:
+    cmd = ["mpirun", "-n", str(ranks), sys.executable, __file__, "--child", str(scene_file),
+           json.dumps(overrides)]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _deflection(row: dict) -> str:
+    """The deflection a row reports: into the channel (the plate), or outward (the channel's
+    membrane, which the flow's pressure pushes out)."""
+    return "outward_deflection" if row["scene"].endswith("channel_3d.toml") else "max_deflection"
+
+
+def table(rows: list[dict]) -> str:
+    lines = ["| case | ranks | dofs | Newton steps | Krylov its per step (mean, max) | "
+             "solve (s) | peak memory (MB) | kB/dof | deflection (µm) | vs 1 rank |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        its = r["krylov_per_newton_step"]
+        krylov = (f"{sum(its) / len(its):.0f}, {max(its)}" if its and max(its) > 1 else "– (LU)")
+        lines.append(
+            f"| {r['case']} | {r['ranks']} | {r['dofs']} | {r['newton_steps']} | {krylov} | "
+            f"{r['solve_s']:.1f} | {r['peak_memory_mb']:.0f} | {r['kb_per_dof']:.1f} | "
+            f"{r[_deflection(r)] * 1e6:.4f} | {r.get('vs_one_rank', '')} |")
+    return "\n".join(lines)
+
+
+def main(out: str = "results/scaling_3d", docs: str | None = None, quick: bool = False,
+         largest: bool = True) -> dict:
+    cases = QUICK if quick else CASES + ([LARGEST] if largest else [])
+    rows = []
+    for name, scene_file, overrides, ranks in cases:
+        r = {"case": name, "scene": str(scene_file.relative_to(ROOT)), "overrides": overrides,
+             **_child(scene_file, overrides, ranks)}
+        one = next((o for o in rows if o["case"] == name and o["ranks"] == 1), None)
+        if one is not None and ranks > 1:
+            r["vs_one_rank"] = f"{abs(r[_deflection(r)] / one[_deflection(r)] - 1):.1e}"
+        rows.append(r)
+        print(f"  {name:40s} n={ranks} {r['dofs']:7d} dofs  solve {r['solve_s']:7.1f} s  "
+              f"{r['peak_memory_mb']:6.0f} MB", flush=True)
+    text = table(rows)
+    print(text)
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result = {"cases": rows}
+    (out_dir / "scaling_3d.json").write_text(json.dumps(result, indent=2) + "\n")
+    if docs:
+        begin, end = "<!-- scaling:begin -->", "<!-- scaling:end -->"
+        doc = Path(docs).read_text()
+        head, rest = doc.split(begin)
+        _, tail = rest.split(end)
+        Path(docs).write_text(f"{head}{begin}\n{text}\n{end}{tail}")
+    return result
+
+
+if __name__ == "__main__":
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--out", default="results/scaling_3d")
+    p.add_argument("--docs", default=None)
+    p.add_argument("--quick", action="store_true")
+    p.add_argument("--no-largest", action="store_true")
+    p.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    a = p.parse_args()
+    if a.child:
+        from mpi4py import MPI
+
+        result = measure(Path(a.child[0]), json.loads(a.child[1]))
+        if MPI.COMM_WORLD.rank == 0:
+            print(json.dumps(result))
+    else:
+        main(a.out, a.docs, a.quick, not a.no_largest)
