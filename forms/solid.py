@@ -97,3 +97,9 @@ def von_mises_plane_strain(sigma, sigma_zz):
     s = sigma - trace / 3 * ufl.Identity(2)
     szz = sigma_zz - trace / 3
     return ufl.sqrt(1.5 * (ufl.inner(s, s) + szz**2))
+
+
+def von_mises(sigma):
+    """sqrt(3/2 s:s), s the deviator of the full (3D) stress sigma."""
+    s = ufl.dev(sigma)
+    return ufl.sqrt(1.5 * ufl.inner(s, s))

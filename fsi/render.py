@@ -11,7 +11,7 @@ import numpy as np
 import ufl
 from dolfinx import fem, plot
 
-from forms.solid import incompressible_neo_hookean_cauchy, von_mises_plane_strain
+from forms.solid import incompressible_neo_hookean_cauchy, von_mises, von_mises_plane_strain
 from fsi.discretisation import Discretisation
 from geometry import Marker
 
@@ -41,14 +41,14 @@ def _gathered_grid(disc: Discretisation, cell_data: dict):
     if u is not None:
         u1 = fem.Function(V1)
         u1.interpolate(u)
-        x[:, :2] += u1.x.array.reshape(-1, 2)
+        x[:, : msh.geometry.dim] += u1.x.array.reshape(-1, msh.geometry.dim)
     x *= s.length * 1e3
     parts = comm.gather((topology, cell_types, x, cell_data), root=0)
     if comm.rank != 0:
         return None
     tops, types, xs, datas, offset = [], [], [], {k: [] for k in cell_data}, 0
     for top, ct, xx, data in parts:
-        top = top.reshape(-1, 4).copy()
+        top = top.reshape(len(ct), -1).copy()  # per cell: vertex count, then vertices
         top[:, 1:] += offset
         tops.append(top.ravel())
         types.append(ct)
@@ -75,8 +75,12 @@ def render(disc: Discretisation, folder: Path) -> list[Path]:
         data["pressure [Pa]"] = _cell_values(disc, p, Marker.FLUID, V0)
     if disc.parts.get("solid_pressure") is not None:
         u, pi = parts[disc.parts["displacement"]], parts[disc.parts["solid_pressure"]]
-        sigma = incompressible_neo_hookean_cauchy(u, pi, disc.coefficients.G)
-        vm = von_mises_plane_strain(sigma, -pi) * s.stress
+        # G's value on this mesh: a solid-only state lives on a submesh, and an Expression
+        # refuses a coefficient of the parent mesh ("multiple domains").
+        G = fem.Constant(msh, float(disc.coefficients.G.value))
+        sigma = incompressible_neo_hookean_cauchy(u, pi, G)
+        plane = msh.geometry.dim == 2
+        vm = (von_mises_plane_strain(sigma, -pi) if plane else von_mises(sigma)) * s.stress
         data["von Mises stress [Pa]"] = _cell_values(disc, vm, Marker.SOLID, V0)
     grid = _gathered_grid(disc, data)
     if grid is None:
@@ -87,16 +91,22 @@ def render(disc: Discretisation, folder: Path) -> list[Path]:
         pyvista.start_xvfb()
     d, L = disc.domain.dims, disc.domain.dims.L * s.length * 1e3
     box = [-L, L, -1.0, (d.H + d.t) * s.length * 1e3 + 1.0, -1.0, 1.0]
-    view = grid.clip_box(box, invert=False)
+    three_d = msh.geometry.dim == 3
+    # 3D: the whole outer surface, seen from above the inlet's side (a wide device is long).
+    view = grid if three_d else grid.clip_box(box, invert=False)
     written = []
     for name, field in data.items():
         plotter = pyvista.Plotter(off_screen=True, window_size=(1600, 700))
         plotter.add_mesh(view, scalars=name, show_edges=True, edge_color="gray",
                          line_width=0.3, nan_color="lightgray",
                          scalar_bar_args={"title": name, "vertical": False})
-        plotter.view_xy()
-        plotter.enable_parallel_projection()
-        plotter.camera.zoom(2.0)
+        if three_d:
+            plotter.view_isometric()
+            plotter.camera.zoom(1.5)
+        else:
+            plotter.view_xy()
+            plotter.enable_parallel_projection()
+            plotter.camera.zoom(2.0)
         path = folder / f"render_{name.split(' [')[0].replace(' ', '_').lower()}.png"
         plotter.screenshot(str(path))
         plotter.close()

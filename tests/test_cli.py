@@ -98,15 +98,22 @@ def test_sweep_of_a_geometry_key_rebuilds_per_value(shared_tmp):
     assert thick == pytest.approx(ref, rel=1e-12)
 
 
-def test_render_writes_coloured_pictures(shared_tmp):
-    out = shared_tmp / "render"
-    code = cli.main(["run", str(ROOT / "demos" / "microchannel_2d.toml"), "--out", str(out),
+@pytest.mark.parametrize("scene, overrides, pictures", [
+    ("microchannel_2d.toml", COARSE, ("pressure", "von_mises_stress")),
+    # The wall alone lives on a submesh (its stress once failed to render there).
+    ("microchannel_2d.toml", COARSE + ["fluid.inlet_velocity=0"], ("von_mises_stress",)),
+    ("channel_3d.toml", ["mesh.plane_cells=2", "mesh.fluid_cells=1"],
+     ("pressure", "von_mises_stress")),
+])
+def test_render_writes_coloured_pictures(shared_tmp, scene, overrides, pictures):
+    out = shared_tmp / f"render-{scene}-{len(overrides)}"
+    code = cli.main(["run", str(ROOT / "demos" / scene), "--out", str(out),
                      "--quiet", "--no-fields", "--render",
-                     *[a for o in COARSE for a in ("--set", o)]])
+                     *[a for o in overrides for a in ("--set", o)]])
     assert code == 0
     import matplotlib.image
 
-    for name in ("render_pressure.png", "render_von_mises_stress.png"):
+    for name in (f"render_{p}.png" for p in pictures):
         image = matplotlib.image.imread(out / name)[..., :3]
         # Not blank: a colour map spans many distinct colours.
         assert len(np.unique((image * 255).astype(int).reshape(-1, 3), axis=0)) > 50, name
