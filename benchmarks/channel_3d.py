@@ -6,8 +6,8 @@ mesh with a rigid wall, which separates the membrane's effect from the discretis
                                                     [--docs docs/channel_3d.md]
     make channel-3d
 
-Water, no chamber pressure (the flow's own pressure pushes the membrane out), the paper's
-29 mm channel, flow rates up to 100 ml/h in both widths. Prints a table, writes
+Water, the paper's 29 mm channel, flow rates up to 100 ml/h in both widths, without a chamber
+pressure (the flow's own pressure pushes the membrane out) and with 8 kPa (it is pushed in). Prints a table, writes
 channel_3d.json and channel_3d.png; with --docs the table replaces the generated part of
 that file. --coarse runs a smoke version (what the tests run).
 """
@@ -27,11 +27,12 @@ sys.path.insert(0, str(ROOT))
 ML_PER_HOUR = 1e-6 / 3600.0
 WIDTHS = {"narrow": 0.5e-3, "wide": 3e-3}
 FLOWS_ML_H = (20.0, 40.0, 60.0, 80.0, 100.0)
+PRESSURES = (0.0, 8e3)  # chamber pressure on the membrane (Pa), as in the 2D Fig. 7 demo
 # In-plane cell size over the membrane (m), layers across H and through t.
 MESH = {"full": (0.1e-3, 2, 1), "fine": (0.05e-3, 4, 2), "coarse": (0.25e-3, 1, 1)}
 
 
-def _scene(width: float, flows, mesh: str, rigid: bool):
+def _scene(width: float, flows, mesh: str, rigid: bool, pe: float):
     from fsi import scene as scenes
 
     h, layers, wall_layers = MESH[mesh]
@@ -40,7 +41,7 @@ def _scene(width: float, flows, mesh: str, rigid: bool):
     velocities = [q * ML_PER_HOUR / (g.H * width) for q in flows]
     overrides = {"geometry.W": width, "mesh.plane_cells": max(1, round(min(g.L, width) / h)),
                  "mesh.fluid_cells": layers, "mesh.membrane_cells": wall_layers,
-                 "fluid.inlet_velocity": velocities[-1]}
+                 "fluid.inlet_velocity": velocities[-1], "load.external_pressure": pe}
     if len(velocities) > 1:
         overrides.update({"sweep.parameter": "fluid.inlet_velocity",
                           "sweep.values": velocities})
@@ -58,15 +59,16 @@ def _outward(folder: Path, k: int, swept: bool) -> float:
         return max(0.0, -min(float(r["deflection_m"]) for r in csv.DictReader(f)))
 
 
-def series(width: float, flows, mesh: str, out: Path) -> dict:
-    """Delta p against Q of the deformable and the rigid channel on the same mesh."""
+def series(width: float, flows, mesh: str, out: Path, pe: float = 0.0) -> dict:
+    """Delta p against Q of the deformable and the rigid channel on the same mesh, chamber
+    pressure pe on the membrane."""
     from fsi import rigid_channel
     from fsi.run import run
 
     rows = {}
     for rigid in (False, True):
-        scene = _scene(width, flows, mesh, rigid)
-        folder = out / f"{mesh}_{width * 1e3:g}mm_{'rigid' if rigid else 'fsi'}"
+        scene = _scene(width, flows, mesh, rigid, pe)
+        folder = out / f"{mesh}_{width * 1e3:g}mm_{pe:g}Pa_{'rigid' if rigid else 'fsi'}"
         t0 = time.perf_counter()
         summary = run(scene, folder, write_fields=False)
         seconds = time.perf_counter() - t0
@@ -76,6 +78,7 @@ def series(width: float, flows, mesh: str, out: Path) -> dict:
             "pressure_drop": [r["pressure_drop"] for r in values],
             "flow_rate": [r["flow_rate"] for r in values],
             "outward_deflection": [_outward(folder, k, swept) for k in range(len(values))],
+            "max_deflection": [r["max_deflection"] for r in values],
             "dofs": summary["dofs"], "seconds": seconds,
             "newton_iterations": summary["newton_iterations"],
         }
@@ -86,53 +89,62 @@ def series(width: float, flows, mesh: str, out: Path) -> dict:
                          for q in flows]
     rows["flows_ml_h"] = list(flows)
     rows["width_m"] = width
+    rows["external_pressure_Pa"] = pe
     return rows
 
 
 def table(results: dict) -> str:
-    lines = ["| channel | mesh | dofs | Q (ml/h) | Δp FSI (Pa) | Δp rigid, same mesh (Pa) | "
-             "Δp Mortensen (Pa) | FSI vs Mortensen | rigid vs Mortensen | FSI vs rigid | "
-             "outward deflection (µm) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| channel | mesh | pe (kPa) | dofs | Q (ml/h) | Δp FSI (Pa) | Δp rigid, same mesh "
+             "(Pa) | Δp Mortensen (Pa) | FSI vs Mortensen | rigid vs Mortensen | FSI vs rigid | "
+             "deflection out / in (µm) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for key, s in results["series"].items():
-        name, mesh = key.split("/")
+        name, mesh, _ = key.split("/")
         for k, q in enumerate(s["flows_ml_h"]):
             fsi, rig, mort = (s["fsi"]["pressure_drop"][k], s["rigid"]["pressure_drop"][k],
                               s["mortensen"][k])
             lines.append(
-                f"| {name} ({s['width_m'] * 1e3:g} mm) | {mesh} | {s['fsi']['dofs']} | {q:g} | "
+                f"| {name} ({s['width_m'] * 1e3:g} mm) | {mesh} | "
+                f"{s['external_pressure_Pa'] / 1e3:g} | {s['fsi']['dofs']} | {q:g} | "
                 f"{fsi:.2f} | {rig:.2f} | {mort:.2f} | {fsi / mort - 1:+.3%} | "
                 f"{rig / mort - 1:+.3%} | {fsi / rig - 1:+.3%} | "
-                f"{s['fsi']['outward_deflection'][k] * 1e6:.2f} |")
+                f"{s['fsi']['outward_deflection'][k] * 1e6:.2f} / "
+                f"{s['fsi']['max_deflection'][k] * 1e6:.2f} |")
     return "\n".join(lines)
 
 
 def plot(results: dict, path: Path) -> None:
+    """Delta p against Q (left), and against Mortensen's prediction per chamber pressure."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for (key, s), color in zip(results["series"].items(), ("C0", "C1", "C2")):
-        name, mesh = key.split("/")
-        q = s["flows_ml_h"]
+    pressures = sorted({s["external_pressure_Pa"] for s in results["series"].values()})
+    fig, axes = plt.subplots(1, 1 + len(pressures), figsize=(5 * (1 + len(pressures)), 4))
+    colors = {}
+    for key, s in results["series"].items():
+        name, mesh, _ = key.split("/")
+        color = colors.setdefault(f"{name}/{mesh}", f"C{len(colors)}")
+        q, pe = s["flows_ml_h"], s["external_pressure_Pa"]
         label = f"{name} {s['width_m'] * 1e3:g} mm ({mesh} mesh)"
-        axes[0].plot(q, s["fsi"]["pressure_drop"], "o--", color=color, label=f"FSI, {label}")
-        axes[0].plot(q, s["mortensen"], "-", color=color, lw=0.8,
-                     label=f"rigid duct (Mortensen), {name}")
-        axes[1].plot(q, [100 * (f / m - 1) for f, m in zip(s["fsi"]["pressure_drop"],
+        axes[0].plot(q, s["fsi"]["pressure_drop"], "o--" if pe else "o-", color=color,
+                     label=f"FSI, pe = {pe / 1e3:g} kPa, {label}")
+        ax = axes[1 + pressures.index(pe)]
+        ax.set_title(f"pe = {pe / 1e3:g} kPa", fontsize=9)
+        for run, style, what in (("fsi", "o--", "FSI"), ("rigid", "x:", "rigid wall")):
+            ax.plot(q, [100 * (f / m - 1) for f, m in zip(s[run]["pressure_drop"],
                                                            s["mortensen"])],
-                     "o--", color=color, label=f"FSI, {label}")
-        axes[1].plot(q, [100 * (r / m - 1) for r, m in zip(s["rigid"]["pressure_drop"],
-                                                           s["mortensen"])],
-                     "x:", color=color, label=f"rigid wall, same mesh, {name}")
-    axes[0].set_ylabel("pressure drop Δp [Pa]")
-    axes[1].set_ylabel("Δp / Δp Mortensen − 1 [%]")
+                    style, color=color, label=f"{what}, {label}")
+    for name, s in {k.split("/")[0]: s for k, s in results["series"].items()}.items():
+        axes[0].plot(s["flows_ml_h"], s["mortensen"], "k-", lw=0.8)
+    axes[0].set_ylabel("pressure drop Δp [Pa] (black: rigid duct, Mortensen)")
+    for ax in axes[1:]:
+        ax.set_ylabel("Δp / Δp Mortensen − 1 [%]")
     for ax in axes:
         ax.set_xlabel("flow rate Q [ml/h]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
@@ -143,12 +155,12 @@ def main(out: str = "results/channel_3d", docs: str | None = None,
     from mpi4py import MPI
 
     out = Path(out)
-    runs = ([("narrow", "coarse", FLOWS_ML_H[-1:]), ("wide", "coarse", FLOWS_ML_H[-1:])]
-            if coarse else
-            [("narrow", "full", FLOWS_ML_H), ("wide", "full", FLOWS_ML_H),
-             ("narrow", "fine", FLOWS_ML_H[-1:])])
-    results = {"series": {f"{name}/{mesh}": series(WIDTHS[name], flows, mesh, out)
-                          for name, mesh, flows in runs}}
+    top = FLOWS_ML_H[-1:]
+    runs = ([("narrow", "coarse", top, 0.0), ("wide", "coarse", top, 0.0)] if coarse else
+            [(name, "full", FLOWS_ML_H, pe) for pe in PRESSURES for name in WIDTHS]
+            + [("narrow", "fine", top, 0.0)])
+    results = {"series": {f"{name}/{mesh}/{pe:g}": series(WIDTHS[name], flows, mesh, out, pe)
+                          for name, mesh, flows, pe in runs}}
     text = table(results)
     if MPI.COMM_WORLD.rank == 0:
         print(text)

@@ -25,6 +25,7 @@ from fsi.spaces import (
     boundary_condition,
     inlet_profile,
     measures,
+    mirror_conditions,
     mixed_space,
     p1,
     p2_vector,
@@ -121,12 +122,6 @@ def couette_conditions(W, result, c, domain, scene) -> list:
         bcs += [boundary_condition(Wu, result, [Marker.SIDE], held),
                 boundary_condition(Wv, result, [Marker.SIDE])]
     return bcs
-
-
-def mirror_conditions(vector_spaces, result) -> list:
-    """No flux through the mirror plane y = 0 (zero y-component of each vector field); its
-    tangential traction vanishes naturally, as on a plane of symmetry."""
-    return [boundary_condition(V.sub(1), result, [Marker.SYMMETRY]) for V in vector_spaces]
 
 
 def _pressure_level(Wp, domain):

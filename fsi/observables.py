@@ -134,7 +134,7 @@ def observables(disc: Discretisation) -> dict:
             dmax = max(max_nodal_deflection(disc), max_deflection(X, d))
         else:
             dmax = max_deflection(X, d)
-        out["max_deflection"] = dmax
+        out["max_deflection"] = dmax + 0.0  # (a membrane bulging out reports 0, not -0)
         out["min_gap"] = disc.domain.dims.H * disc.scales.length - dmax
     if "mesh_map" not in disc.compiled:
         disc.compiled["mesh_map"] = disc.mesh_map_fn()

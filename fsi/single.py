@@ -14,9 +14,17 @@ from dolfinx import fem
 from forms import loads
 from fsi import walls
 from fsi.channel import restrict
-from fsi.coupled import fluid_rows, mirror_conditions
+from fsi.coupled import fluid_rows
 from fsi.discretisation import Discretisation
-from fsi.spaces import boundary_condition, inlet_profile, measures, mixed_space, p1, p2_vector
+from fsi.spaces import (
+    boundary_condition,
+    inlet_profile,
+    measures,
+    mirror_conditions,
+    mixed_space,
+    p1,
+    p2_vector,
+)
 from geometry import Marker
 
 

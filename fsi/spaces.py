@@ -49,6 +49,12 @@ def boundary_condition(W_sub, result: MeshResult, markers, value=None):
     return fem.dirichletbc(g, dofs, W_sub)
 
 
+def mirror_conditions(vector_spaces, result) -> list:
+    """No flux through the mirror plane y = 0 (zero y-component of each vector field); its
+    tangential traction vanishes naturally, as on a plane of symmetry."""
+    return [boundary_condition(V.sub(1), result, [Marker.SYMMETRY]) for V in vector_spaces]
+
+
 def pin_dofs_outside(W_sub, result: MeshResult, inside: Marker, outside: Marker):
     """Fix to zero the dofs of W_sub on `outside` cells that no `inside` cell touches.
 

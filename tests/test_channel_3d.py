@@ -103,11 +103,11 @@ def test_benchmark_smoke(tmp_path):
     docs.write_text("# 3D\n<!-- channel-3d:begin -->\nold\n<!-- channel-3d:end -->\ntail\n")
     result = bench.main(out=str(tmp_path), docs=str(docs), coarse=True)
     assert json.loads((tmp_path / "channel_3d.json").read_text()) == result
-    for name in ("narrow/coarse", "wide/coarse"):
+    for name in ("narrow/coarse/0", "wide/coarse/0"):
         s = result["series"][name]
         assert s["fsi"]["pressure_drop"][-1] < s["rigid"]["pressure_drop"][-1]
         assert s["fsi"]["outward_deflection"][-1] > 0
         assert s["rigid"]["pressure_drop"][-1] == pytest.approx(s["mortensen"][-1], rel=0.05)
     text = docs.read_text()
-    assert "old" not in text and "| narrow (0.5 mm) | coarse |" in text
+    assert "old" not in text and "| narrow (0.5 mm) | coarse | 0 |" in text
     assert (tmp_path / "channel_3d" / "channel_3d.png").stat().st_size > 0
