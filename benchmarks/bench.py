@@ -405,8 +405,7 @@ def _docs(result: dict, path: Path, plot: Path) -> None:
                   f"{it['cost_exponent']:.2f} (two meshes, single runs)."]
     cf = result.get("couette")
     if cf:
-        lines += ["", f"**{cf['family']}** (`{cf['scene']}`, serial: the device runs on one "
-                  "rank):", ""]
+        lines += ["", f"**{cf['family']}** (`{cf['scene']}`):", ""]
         lines += _family_table(cf["cases"])
         lines += ["", "Error: the largest of the displacement and shear-stress errors against "
                   "the exact simple shear in the middle of the layer (relative). P2 holds the "

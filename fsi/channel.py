@@ -82,11 +82,6 @@ def build_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:
     if scene.geometry.device == "mesh-file":
         return mesh_file_domain(scene, scales, comm)
     if scene.geometry.device == "couette":
-        # Measured: on 2 ranks Newton reaches a wrong state (deflection 8e-3 m where the
-        # exact one is 0), though residual and Jacobian at rest match one rank's; not found.
-        if comm.size > 1:
-            raise SceneError("scene key 'geometry.device' = 'couette' runs on one MPI rank only "
-                             "for now (on several it converges to a wrong state)")
         g, s = scene.geometry, scales.length
         dims = ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=0.0, Ld=0.0)
         h = g.t / scene.mesh.membrane_cells / s * 0.5**scene.mesh.refinement

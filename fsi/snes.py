@@ -148,6 +148,11 @@ class NonlinearProblem:
     # -- SNES callbacks ----------------------------------------------------------------------
     def _F(self, snes, x: PETSc.Vec, b: PETSc.Vec) -> None:
         t0 = PETSc.Log.getTime()
+        # The lifting below reads x at Dirichlet dofs a rank holds as ghosts: SNES hands over
+        # vectors whose ghost values are stale (a copy carries only the owned part), and a
+        # non-zero boundary value crossing a partition (the Couette cell's lid) then made the
+        # rows next to it wrong on several ranks.
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         self._to_u(x)
         with b.localForm() as b_local:
             b_local.set(0.0)

@@ -63,10 +63,10 @@ def test_underside_pressure_pushes_up():
     assert dmax(1e3, 0.5e3) == pytest.approx(dmax(0.5e3, 0.0), rel=1e-2)
 
 
-@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the couette device runs on one rank only")
 def test_mesh_weight_sets_the_interface_error():
     """The Couette layer is exact for P2 but for the mesh-motion rows' weight: the error in the
-    middle of the layer scales with solver.mesh_weight."""
+    middle of the layer scales with solver.mesh_weight. On 2 ranks too: the lid's non-zero
+    velocity crosses the partition (its ghost values once made the residual wrong there)."""
     from fsi.scripts import load_script
 
     from conftest import ROOT
@@ -75,14 +75,5 @@ def test_mesh_weight_sets_the_interface_error():
     errors = [validate.couette_errors(validate._scene(validate.COUETTE, {
         "geometry.L": 10.0, "solver.mesh_weight": w}))["displacement_error"]
         for w in (1e-9, 1e-11)]
+    assert errors[0] < 1e-7  # exact but for the weight (a wrong state is off by 1e-2)
     assert errors[0] / errors[1] == pytest.approx(100, rel=0.1)
-
-
-@pytest.mark.skipif(MPI.COMM_WORLD.size == 1, reason="the refusal is for several ranks")
-def test_couette_device_refuses_several_ranks():
-    from fsi import scene as scenes
-
-    from conftest import ROOT
-
-    with pytest.raises(scenes.SceneError, match="geometry.device"):
-        build(scenes.load(ROOT / "demos" / "couette_layer.toml"))
