@@ -40,7 +40,6 @@ class ChannelDomain:
     device: str = "channel"  # geometry.device
     probes: dict = field(default_factory=dict)  # name -> reference point (scaled) reported
     profile: bool = True  # the wetted wall is a membrane whose deflection profile is reported
-    width: float = 0.0  # scaled channel width of a 3D duct (0: a plane device, per unit width)
     half_width: bool = False  # only y >= 0 of a mirror-symmetric 3D duct is meshed
 
 
@@ -102,8 +101,7 @@ def channel_3d_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDo
     h = min(g.L, g.W) / scales.length / m.plane_cells * f
     mesh = build_channel_3d(dims, g.W / scales.length, h, 2 * h, m.fluid_cells * 2**m.refinement,
                             m.membrane_cells * 2**m.refinement, m.half_width, comm)
-    return ChannelDomain(dims, up, down, mesh, "channel-3d", width=g.W / scales.length,
-                         half_width=m.half_width)
+    return ChannelDomain(dims, up, down, mesh, "channel-3d", half_width=m.half_width)
 
 
 def turek_hron_domain(scene: Scene, scales: Scales, comm: MPI.Comm) -> ChannelDomain:

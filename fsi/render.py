@@ -92,7 +92,7 @@ def render(disc: Discretisation, folder: Path) -> list[Path]:
     d, L = disc.domain.dims, disc.domain.dims.L * s.length * 1e3
     box = [-L, L, -1.0, (d.H + d.t) * s.length * 1e3 + 1.0, -1.0, 1.0]
     three_d = msh.geometry.dim == 3
-    # 3D: the whole outer surface, seen from above the inlet's side (a wide device is long).
+    # 3D: the outer surface of the whole device, in an isometric view.
     view = grid if three_d else grid.clip_box(box, invert=False)
     written = []
     for name, field in data.items():
