@@ -30,7 +30,7 @@ from fsi.plots import plot_results
 from fsi.parameters import Coefficients
 from fsi.physics import choose_physics, choose_scales
 from fsi.scene import CONTINUABLE, Scene, SceneError, apply_overrides, sweep_value
-from fsi.snes import NonlinearProblem, SolveReport
+from fsi.snes import NonlinearProblem, PETScError, SolveReport
 
 log = logging.getLogger(__name__)
 
@@ -369,6 +369,13 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             converged=False, reason=err.report.message, last_converged=err.last_value,
             message=str(err)))
         raise RunFailed(str(err)) from err
+    except PETScError as err:
+        results.write_json("summary.json", summary(converged=False, reason=str(err),
+                                                   message=str(err)))
+        if scene.solver.petsc:  # most likely the user's options
+            raise SceneError(f"scene key 'solver.petsc' = {scene.solver.petsc!r}: the linear "
+                             f"solver failed ({err})") from None
+        raise RunFailed(f"the linear solver failed ({err})") from None
     finally:
         if comm.rank == 0:
             plot_results(results.dir)

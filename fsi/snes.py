@@ -62,6 +62,22 @@ class SolveReport:
         return self.residual_norms[-1] if self.residual_norms else float("nan")
 
 
+# PETSc error codes a failing linear solver raises, in words (petscerror.h).
+_PETSC_ERRORS = {55: "out of memory", 56: "operation not supported by this solver",
+                 62: "invalid argument", 71: "zero pivot (singular matrix)",
+                 73: "object in the wrong state", 76: "error in an external library (MUMPS?)",
+                 92: "no such factorisation for this matrix (solver package and pc_type "
+                     "do not match)"}
+
+
+class PETScError(RuntimeError):
+    """PETSc itself failed (not Newton): a solver that cannot be set up or run."""
+
+    def __init__(self, code: int):
+        self.code = code
+        super().__init__(f"PETSc error {code}: {_PETSC_ERRORS.get(code, 'see PETSc docs')}")
+
+
 class SolveError(RuntimeError):
     """Newton did not converge; `report` says why."""
 
@@ -119,7 +135,14 @@ class NonlinearProblem:
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(petsc_options_prefix)
         opts = PETSc.Options()
-        self._options = {**DEFAULT_OPTIONS, **(petsc_options or {})}
+        user = dict(petsc_options or {})
+        defaults = dict(DEFAULT_OPTIONS)
+        if user.get("pc_type", "lu") not in ("lu", "cholesky"):
+            # A user's own preconditioner does not inherit the default's MUMPS settings
+            # (pc_type = ilu would otherwise ask MUMPS for an ILU and fail).
+            for key in ("pc_factor_mat_solver_type", "mat_mumps_icntl_14"):
+                defaults.pop(key)
+        self._options = {**defaults, **user}
         for key, value in self._options.items():
             opts[f"{petsc_options_prefix}{key}"] = value
         # The options stay in the database under this problem's own prefix: MUMPS reads its
@@ -189,7 +212,10 @@ class NonlinearProblem:
         """Newton from the current `u`; `u` holds the last iterate on return (check the report)."""
         self.u.x.petsc_vec.copy(self.x)
         t0 = PETSc.Log.getTime()
-        self.snes.solve(None, self.x)
+        try:
+            self.snes.solve(None, self.x)
+        except PETSc.Error as err:
+            raise PETScError(err.ierr) from None
         self.newton_time += PETSc.Log.getTime() - t0
         reason = self.snes.getConvergedReason()
         name = _reason_name(reason)

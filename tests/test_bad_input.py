@@ -91,3 +91,20 @@ def test_cli_override_exit_2_and_nothing_written(data, tmp_path_factory):
                      f"{section}.{field.name}={text}", "--out", str(out), "--quiet"])
     assert code == 2
     assert not out.exists()
+
+
+def test_petsc_options_the_solver_cannot_use_end_in_one_line(shared_tmp, capsys):
+    """PETSc failing on the user's solver.petsc ends in one line naming the key, not a
+    traceback from inside PETSc; what the run is, summary.json says."""
+    out = shared_tmp / "bad-petsc"
+    code = cli.main(["run", str(ROOT / "demos" / "microchannel_2d.toml"), "--quiet",
+                     "--no-fields", "--out", str(out), "--set",
+                     'solver.petsc={pc_type = "lu", pc_factor_mat_solver_type = "none"}'])
+    assert code == 2
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.rank == 0:
+        err = capsys.readouterr().err.strip().splitlines()
+        assert err[0].startswith("fsi: error: scene key 'solver.petsc' = ") and "PETSc error" \
+            in err[0]
+        assert "Traceback" not in "\n".join(err)
