@@ -15,7 +15,6 @@ that file. --coarse runs a smoke version (what the tests run).
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 import time
@@ -50,15 +49,6 @@ def _scene(width: float, flows, mesh: str, rigid: bool, pe: float):
     return scenes.apply_overrides(base, overrides)
 
 
-def _outward(folder: Path, k: int, swept: bool) -> float:
-    """The largest outward deflection of the membrane's centreline (m) at sweep value k."""
-    path = folder / (f"profile_{k:03d}.csv" if swept else "profile.csv")
-    if not path.exists():
-        return 0.0
-    with path.open() as f:
-        return max(0.0, -min(float(r["deflection_m"]) for r in csv.DictReader(f)))
-
-
 def series(width: float, flows, mesh: str, out: Path, pe: float = 0.0) -> dict:
     """Delta p against Q of the deformable and the rigid channel on the same mesh, chamber
     pressure pe on the membrane."""
@@ -77,7 +67,7 @@ def series(width: float, flows, mesh: str, out: Path, pe: float = 0.0) -> dict:
         rows["rigid" if rigid else "fsi"] = {
             "pressure_drop": [r["pressure_drop"] for r in values],
             "flow_rate": [r["flow_rate"] for r in values],
-            "outward_deflection": [_outward(folder, k, swept) for k in range(len(values))],
+            "outward_deflection": [r["max_outward_deflection"] for r in values],
             "max_deflection": [r["max_deflection"] for r in values],
             "dofs": summary["dofs"], "seconds": seconds,
             "newton_iterations": summary["newton_iterations"],

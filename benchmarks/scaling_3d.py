@@ -52,7 +52,7 @@ def measure(scene_file: Path, overrides: dict) -> dict:
     from mpi4py import MPI
 
     from fsi import scene as scenes
-    from fsi.observables import membrane_profile, observables
+    from fsi.observables import observables
     from fsi.run import build, solve_scene
 
     comm = MPI.COMM_WORLD
@@ -71,14 +71,13 @@ def measure(scene_file: Path, overrides: dict) -> dict:
     comm.barrier()
     t2 = time.perf_counter()
     obs = observables(solver.disc)
-    _, d = membrane_profile(solver.disc)
     memory = comm.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
     return {"ranks": comm.size, "dofs": solver.dofs, "build_s": t1 - t0, "solve_s": t2 - t1,
             "newton_steps": len(steps), "krylov_per_newton_step": steps,
             "peak_memory_mb": memory, "kb_per_dof": memory * 1024 / solver.dofs,
             "max_deflection": obs["max_deflection"],
             # The channel's membrane bulges out: its largest outward deflection.
-            "outward_deflection": float(max(0.0, -d.min())) if len(d) else 0.0,
+            "outward_deflection": obs["max_outward_deflection"],
             "pressure_drop": obs["pressure_drop"]}
 
 

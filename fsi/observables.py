@@ -71,6 +71,16 @@ def max_nodal_deflection(disc: Discretisation) -> float:
     return disc.mesh.mesh.comm.allreduce(local, op=MPI.MAX) * disc.scales.length
 
 
+def max_outward_deflection(disc: Discretisation) -> float:
+    """The largest deflection out of the channel (m, >= 0) at any P2 node of the underside:
+    how far the flow's own pressure bulges the membrane out, on every rank."""
+    if disc.parts.get("displacement") is None:
+        return 0.0
+    _, d = _underside(disc)
+    local = float(-d.min()) if len(d) else 0.0
+    return max(0.0, disc.mesh.mesh.comm.allreduce(local, op=MPI.MAX)) * disc.scales.length
+
+
 def max_deflection(X: np.ndarray, d: np.ndarray) -> float:
     """Maximum of the P2 trace: the sorted nodes alternate vertex, midpoint, vertex, so each
     triple (2k, 2k+1, 2k+2) is one straight edge and its quadratic's peak is exact."""
@@ -136,6 +146,7 @@ def observables(disc: Discretisation) -> dict:
             dmax = max_deflection(X, d)
         out["max_deflection"] = dmax + 0.0  # (a membrane bulging out reports 0, not -0)
         out["min_gap"] = disc.domain.dims.H * disc.scales.length - dmax
+        out["max_outward_deflection"] = max_outward_deflection(disc)
     if "mesh_map" not in disc.compiled:
         disc.compiled["mesh_map"] = disc.mesh_map_fn()
     mesh_map = disc.compiled["mesh_map"]

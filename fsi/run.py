@@ -307,8 +307,9 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         last = rows[-1] if rows else {}
         solver = solvers[-1]
         return {
-            **{k: last.get(k) for k in ("max_deflection", "min_gap", "pressure_drop",
-                                        "flow_rate", "min_mesh_jacobian", "min_mesh_quality")},
+            **{k: last.get(k) for k in ("max_deflection", "max_outward_deflection", "min_gap",
+                                        "pressure_drop", "flow_rate", "min_mesh_jacobian",
+                                        "min_mesh_quality")},
             **{k: last[k] for k in ("drag", "lift", "mean_tension") if k in last},
             **{f"displacement_{name}": [last[f"displacement_{name}_x"],
                                         last[f"displacement_{name}_y"]]

@@ -75,6 +75,9 @@ def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
     out, _, d_out = solved(**COARSE)
     pushed, _, d_in = solved(**COARSE, **{"load.external_pressure": 8e3})
     assert d_out.max() <= 0 < -d_out.min() and d_in.max() > 0
+    # Its largest bulge lies on the centreline (the profile): the observable finds it there.
+    assert out["max_outward_deflection"] == pytest.approx(-d_out.min(), rel=1e-12)
+    assert out["max_deflection"] == 0 and pushed["max_outward_deflection"] == 0
     assert out["pressure_drop"] < rigid["pressure_drop"] < pushed["pressure_drop"]
 
 
