@@ -26,6 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PAPER = "demos/microchannel_2d.toml"
 LUO_PEDLEY = "demos/luo_pedley_2007.toml"
 COARSE = {"mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.corner_factor": 2.0}
+CHANNEL_3D = "demos/channel_3d.toml"
+WIDE_3D = {"geometry.W": 3e-3, "mesh.plane_cells": 4}
 
 
 def values(start: float, stop: float, n: int) -> list[float]:
@@ -109,6 +111,14 @@ ROWS = [
         close_to("paper scene (reference for the rows below)", 1e-3)),
     Row("2 MPI ranks", PAPER, {}, "same max deflection as 1 rank (1e-8)",
         close_to("paper scene (reference for the rows below)", 1e-8), ranks=2, quick=COARSE),
+    Row("3D channel, W = 3 mm, 4 plane cells, pe to 16 kPa with flow", CHANNEL_3D,
+        {**WIDE_3D, **sweep("load.external_pressure", values(4e3, 16e3, 4))},
+        "reaches 16 kPa (fails near 17 kPa: uniform layers across H)", reached_end),
+    Row("3D channel, pe = 8 kPa (reference for the row below)", CHANNEL_3D,
+        {"load.external_pressure": 8e3}, "converges", reached_end),
+    Row("3D channel, pe = 8 kPa, 2 MPI ranks", CHANNEL_3D, {"load.external_pressure": 8e3},
+        "same max deflection as 1 rank (1e-8)",
+        close_to("3D channel, pe = 8 kPa (reference for the row below)", 1e-8), ranks=2),
 ]
 
 
