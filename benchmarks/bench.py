@@ -412,11 +412,9 @@ def _docs(result: dict, path: Path, plot: Path) -> None:
                   "exact solution on every mesh, so only the cost changes; cost exponent "
                   f"{cf['cost_exponent']:.2f}."]
     lines += ["", "![error against solve time, every family](performance/bench.png)"]
-    begin, end = "<!-- bench:begin -->", "<!-- bench:end -->"
-    text = path.read_text() if path.exists() else f"{begin}\n{end}\n"
-    head, _, rest = text.partition(begin)
-    _, _, tail = rest.partition(end)
-    path.write_text(f"{head}{begin}\n" + "\n".join(lines) + f"\n{end}{tail}")
+    from fsi.scripts import replace_generated
+
+    replace_generated(path, "bench", "\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -105,11 +105,9 @@ def table(results: dict) -> str:
 
 def plot(results: dict, path: Path) -> None:
     """Delta p against Q (left), and against Mortensen's prediction per chamber pressure."""
-    import matplotlib
+    from fsi.plots import finish, pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     pressures = sorted({s["external_pressure_Pa"] for s in results["series"].values()})
     fig, axes = plt.subplots(1, 1 + len(pressures), figsize=(5 * (1 + len(pressures)), 4))
     colors = {}
@@ -131,13 +129,7 @@ def plot(results: dict, path: Path) -> None:
     axes[0].set_ylabel("pressure drop Δp [Pa] (black: rigid duct, Mortensen)")
     for ax in axes[1:]:
         ax.set_ylabel("Δp / Δp Mortensen − 1 [%]")
-    for ax in axes:
-        ax.set_xlabel("flow rate Q [ml/h]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    finish(fig, axes, path, "flow rate Q [ml/h]", legend_size=6)
 
 
 def main(out: str = "results/channel_3d", docs: str | None = None,
@@ -163,11 +155,9 @@ def main(out: str = "results/channel_3d", docs: str | None = None,
 
 
 def _update_docs(path: Path, text: str, figure: Path) -> None:
-    begin, end = "<!-- channel-3d:begin -->", "<!-- channel-3d:end -->"
-    doc = path.read_text()
-    head, rest = doc.split(begin)
-    _, tail = rest.split(end)
-    path.write_text(f"{head}{begin}\n{text}\n{end}{tail}")
+    from fsi.scripts import replace_generated
+
+    replace_generated(path, "channel-3d", text)
     target = path.parent / path.stem / figure.name
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_bytes(figure.read_bytes())

@@ -128,11 +128,9 @@ def main(out: str = "results/scaling_3d", docs: str | None = None, quick: bool =
     result = {"cases": rows}
     (out_dir / "scaling_3d.json").write_text(json.dumps(result, indent=2) + "\n")
     if docs:
-        begin, end = "<!-- scaling:begin -->", "<!-- scaling:end -->"
-        doc = Path(docs).read_text()
-        head, rest = doc.split(begin)
-        _, tail = rest.split(end)
-        Path(docs).write_text(f"{head}{begin}\n{text}\n{end}{tail}")
+        from fsi.scripts import replace_generated
+
+        replace_generated(Path(docs), "scaling", text)
     return result
 
 

@@ -221,11 +221,9 @@ def main(argv=None) -> int:
                                         r.quick if args.quick else r.overrides, "goal": r.goal,
                                         **r.result} for r in rows]}, indent=1))
     if args.docs:
-        doc = args.docs.read_text()
-        begin, end = "<!-- stress:begin -->", "<!-- stress:end -->"
-        head, rest = doc.split(begin)
-        _, tail = rest.split(end)
-        args.docs.write_text(f"{head}{begin}\n{text}\n{end}{tail}")
+        from fsi.scripts import replace_generated
+
+        replace_generated(args.docs, "stress", text)
     return 0 if all(r.result["met"] for r in rows) else 1
 
 

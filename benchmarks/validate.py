@@ -479,21 +479,13 @@ def luo_pedley_1995_case(out: Path, quick: bool) -> CaseResult:
 
 def _plot_wall_shapes(path: Path, curves, H) -> None:
     """Wall position y/H against x/H; curves are (X, deflection, label, matplotlib style)."""
-    import matplotlib
+    from fsi.plots import finish, pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    fig, ax = pyplot().subplots(figsize=(6.4, 3.6))
     for X, d, label, style in curves:
         ax.plot(X / H, 1 - d / H, label=label, **style)
-    ax.set_xlabel("x / H")
     ax.set_ylabel("wall position y / H")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    finish(fig, [ax], path, "x / H", legend_size=7)
 
 
 # -- cases 3 and 4: Luo & Pedley 2007 at Re = 300, finite walls against the beam model -----
@@ -656,11 +648,9 @@ def main(argv=None) -> int:
         for r in results:
             for fig in r.figures:
                 (figures / fig).write_bytes((args.out / fig).read_bytes())
-        doc = args.docs.read_text()
-        begin, end = "<!-- validation:begin -->", "<!-- validation:end -->"
-        head, rest = doc.split(begin)
-        _, tail = rest.split(end)
-        args.docs.write_text(f"{head}{begin}\n{text}\n{end}{tail}")
+        from fsi.scripts import replace_generated
+
+        replace_generated(args.docs, "validation", text)
     return 0 if all(c.passed for r in results for c in r.checks) else 1
 
 

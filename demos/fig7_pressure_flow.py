@@ -56,12 +56,9 @@ def main(out: str = "results/fig7", width: float = 3e-3, viscosity: float = 1e-3
 
 
 def _plot(result: dict, path: Path) -> None:
-    import matplotlib
+    from fsi.plots import finish, pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.6, 4.0))
+    fig, ax = pyplot().subplots(figsize=(5.6, 4.0))
     for pe, pts in result["fsi"].items():
         ax.plot([q / ML_PER_HOUR for q, _ in pts], [dp for _, dp in pts], "o--",
                 label=f"2D-FEM-FSI, pe = {float(pe) / 1e3:g} kPa")
@@ -70,13 +67,8 @@ def _plot(result: dict, path: Path) -> None:
         label = ("rigid channel (Mortensen, W = 3 mm)" if name == "mortensen"
                  else "rigid, 2D limit (c = 1)")
         ax.plot([q / ML_PER_HOUR for q, _ in pts], [dp for _, dp in pts], style, label=label)
-    ax.set_xlabel("flow rate Q [ml/h]")
     ax.set_ylabel("pressure drop [Pa]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    finish(fig, [ax], path, "flow rate Q [ml/h]")
 
 
 if __name__ == "__main__":

@@ -14,26 +14,31 @@ from fsi.spaces import facets
 from geometry import Marker
 
 
+def _underside_dofs(disc: Discretisation, component: int):
+    """Reference coordinates (scaled) of the owned P2 nodes of the membrane underside, and
+    where their displacement `component` sits in the state's array. Located once per
+    discretisation: a sweep reads them at every value, and collapsing a 3D space is not free."""
+    key = f"underside_{component}"
+    if key not in disc.compiled:
+        W = disc.state.function_space
+        V, parent = W.sub(disc.parts["displacement"]).sub(component).collapse()
+        fdim = disc.mesh.mesh.topology.dim - 1
+        dofs = fem.locate_dofs_topological(V, fdim, facets(disc.mesh, Marker.INTERFACE))
+        dofs = dofs[dofs < V.dofmap.index_map.size_local]
+        disc.compiled[key] = (V.tabulate_dof_coordinates()[dofs], np.asarray(parent)[dofs])
+    return disc.compiled[key]
+
+
 def _underside(disc: Discretisation):
     """Reference coordinates (scaled) and deflection (scaled, positive into the channel: minus
     the last displacement component) at the owned P2 nodes of the membrane underside."""
-    i = disc.parts["displacement"]
-    dim = disc.mesh.mesh.geometry.dim
-    uz = disc.state.sub(i).sub(dim - 1).collapse()
-    V = uz.function_space
-    fdim = disc.mesh.mesh.topology.dim - 1
-    dofs = fem.locate_dofs_topological(V, fdim, facets(disc.mesh, Marker.INTERFACE))
-    dofs = dofs[dofs < V.dofmap.index_map.size_local]
-    return V.tabulate_dof_coordinates()[dofs], -uz.x.array[dofs]
+    X, at = _underside_dofs(disc, disc.mesh.mesh.geometry.dim - 1)
+    return X, -disc.state.x.array[at]
 
 
 def _underside_ux(disc: Discretisation) -> np.ndarray:
     """u_x (scaled) at the same nodes, in the same order, as `_underside`."""
-    ux = disc.state.sub(disc.parts["displacement"]).sub(0).collapse()
-    V = ux.function_space
-    fdim = disc.mesh.mesh.topology.dim - 1
-    dofs = fem.locate_dofs_topological(V, fdim, facets(disc.mesh, Marker.INTERFACE))
-    return ux.x.array[dofs[dofs < V.dofmap.index_map.size_local]]
+    return disc.state.x.array[_underside_dofs(disc, 0)[1]]
 
 
 def membrane_profile(disc: Discretisation, deformed: bool = False

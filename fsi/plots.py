@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 
-def _pyplot():
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -27,6 +27,17 @@ def _save(fig, path: Path) -> None:
     os.replace(tmp, path)
 
 
+def finish(fig, axes, path: Path, xlabel: str, legend_size: int = 8) -> None:
+    """x label, grid and legend on each of axes, then the figure saved (150 dpi) and closed."""
+    for ax in axes:
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=legend_size)
+    fig.tight_layout()
+    _save(fig, Path(path))
+    pyplot().close(fig)
+
+
 def read_profile(path: Path) -> tuple[np.ndarray, np.ndarray]:
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return data[:, 0], data[:, 1]
@@ -38,7 +49,7 @@ def read_rows(path: Path) -> list[dict]:
 
 
 def profile_axes(ax, curves) -> None:
-    plt = _pyplot()
+    plt = pyplot()
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(curves), 1)))
     many = len(curves) > 8  # label the ends only, so the legend stays readable
     for k, ((label, X, d), colour) in enumerate(zip(curves, colours)):
@@ -55,7 +66,7 @@ def profile_axes(ax, curves) -> None:
 def plot_results(folder: Path) -> list[Path]:
     """Draw every picture the folder's files allow; returns the files written."""
     folder = Path(folder)
-    plt = _pyplot()
+    plt = pyplot()
     written = []
     scene = tomllib.loads((folder / "scene.toml").read_text()) if (
         folder / "scene.toml").exists() else {}

@@ -1,4 +1,5 @@
-"""For notebooks: find the checkout and load its demo and benchmark scripts as modules."""
+"""For notebooks and reports: find the checkout, load its demo and benchmark scripts as
+modules, and rewrite the generated block of a report."""
 
 from __future__ import annotations
 
@@ -21,3 +22,16 @@ def load_script(path: Path) -> ModuleType:
     sys.modules[path.stem] = module
     spec.loader.exec_module(module)
     return module
+
+
+def replace_generated(path: Path, name: str, text: str) -> None:
+    """Put text between the file's <!-- name:begin --> and <!-- name:end --> markers (a file
+    that does not exist yet is created holding only that block)."""
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    path = Path(path)
+    doc = path.read_text() if path.exists() else f"{begin}\n{end}\n"
+    head, found, rest = doc.partition(begin)
+    if not found or end not in rest:
+        raise ValueError(f"{path} has no {begin} ... {end} block to replace")
+    tail = rest.partition(end)[2]
+    path.write_text(f"{head}{begin}\n{text}\n{end}{tail}")

@@ -5,16 +5,14 @@ import json
 import pytest
 from mpi4py import MPI
 
+from fsi.scripts import load_script
+
 from conftest import ROOT
 
 
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
 def test_bench_smoke(tmp_path):
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("bench", ROOT / "benchmarks" / "bench.py")
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = load_script(ROOT / "benchmarks" / "bench.py")
     docs = tmp_path / "performance.md"
     docs.write_text("# Performance\n\n<!-- bench:begin -->\nold\n<!-- bench:end -->\ntail\n")
     result = bench.main(out=str(tmp_path), docs=str(docs), smoke=True)
@@ -40,12 +38,7 @@ def test_bench_smoke(tmp_path):
 def test_scaling_smoke(tmp_path):
     """The 3D scaling harness (quick cases): its table, JSON and the docs block it rewrites;
     the iterative and the direct solver give the same plate deflection."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("scaling", ROOT / "benchmarks" /
-                                                  "scaling_3d.py")
-    scaling = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(scaling)
+    scaling = load_script(ROOT / "benchmarks" / "scaling_3d.py")
     docs = tmp_path / "performance.md"
     docs.write_text("x\n<!-- scaling:begin -->\nold\n<!-- scaling:end -->\ntail\n")
     result = scaling.main(out=str(tmp_path), docs=str(docs), quick=True)
@@ -56,3 +49,14 @@ def test_scaling_smoke(tmp_path):
     assert channel["outward_deflection"] > 0 and channel["peak_memory_mb"] > 0
     text = docs.read_text()
     assert "old" not in text and "| membrane, 4 plane cells, iterative | 1 |" in text
+
+
+def test_generated_block_is_replaced_or_refused(tmp_path):
+    from fsi.scripts import replace_generated
+
+    doc = tmp_path / "report.md"
+    doc.write_text("head\n<!-- x:begin -->\nold\n<!-- x:end -->\ntail\n")
+    replace_generated(doc, "x", "new")
+    assert doc.read_text() == "head\n<!-- x:begin -->\nnew\n<!-- x:end -->\ntail\n"
+    with pytest.raises(ValueError, match="y:begin"):
+        replace_generated(doc, "y", "new")  # a report without the block is not overwritten

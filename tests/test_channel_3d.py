@@ -2,7 +2,6 @@
 mirror-plane half against the whole width, its membrane alone against the membrane-3d plate,
 the sign of the membrane's effect on the pressure drop, and 1 against 2 ranks."""
 
-import importlib.util
 import json
 import math
 import subprocess
@@ -15,6 +14,7 @@ from fsi import rigid_channel
 from fsi import scene as scenes
 from fsi.observables import membrane_profile, observables
 from fsi.run import build, solve_scene
+from fsi.scripts import load_script
 
 from conftest import ROOT, env_for_subprocess
 
@@ -98,10 +98,7 @@ def test_one_and_two_ranks_agree(shared_tmp):
 
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the benchmark runs serially")
 def test_benchmark_smoke(tmp_path):
-    spec = importlib.util.spec_from_file_location("channel_3d",
-                                                  ROOT / "benchmarks" / "channel_3d.py")
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = load_script(ROOT / "benchmarks" / "channel_3d.py")
     docs = tmp_path / "channel_3d.md"
     docs.write_text("# 3D\n<!-- channel-3d:begin -->\nold\n<!-- channel-3d:end -->\ntail\n")
     result = bench.main(out=str(tmp_path), docs=str(docs), coarse=True)
@@ -114,3 +111,13 @@ def test_benchmark_smoke(tmp_path):
     text = docs.read_text()
     assert "old" not in text and "| narrow (0.5 mm) | coarse | 0 |" in text
     assert (tmp_path / "channel_3d" / "channel_3d.png").stat().st_size > 0
+
+
+def test_truncated_rigid_ends_are_exact_duct_flow():
+    """Only 3H of each rigid end is meshed; the rest adds the rigid duct's pressure drop,
+    1/c(W/H) times plane Poiseuille flow's. On a mesh whose meshed part is accurate to 0.2 %
+    the whole 29 mm channel's drop is Mortensen's (the plane value would be 25 % off)."""
+    g = scenes.load(DEMO).geometry
+    obs, _, _ = solved(**{"wall.model": "rigid", "mesh.plane_cells": 8, "mesh.fluid_cells": 4})
+    exact = rigid_channel.pressure_drop(5e-2 * g.H * g.W, g.W, g.H, 1e-3, g.Lu + g.L + g.Ld)
+    assert obs["pressure_drop"] == pytest.approx(exact, rel=1e-3)

@@ -99,3 +99,16 @@ def test_weight_bends_the_plate_like_the_same_pressure():
     weight = deflection(**coarse, **{"load.external_pressure": 0.0, "load.gravity": g})
     pressure = deflection(**coarse, **{"load.external_pressure": q})
     assert weight > 0 and weight == pytest.approx(pressure, rel=1e-3)  # measured 7e-5
+
+
+def test_own_preconditioner_does_not_inherit_the_direct_defaults():
+    """solver.petsc = {pc_type = 'ilu', ...} runs a Krylov solve to the direct answer; it used
+    to keep the default's MUMPS solver type and fail (MUMPS has no ILU). PETSc's ILU is
+    serial: on several ranks it is block Jacobi with ILU blocks."""
+    ilu = ({"pc_type": "ilu", "pc_factor_levels": 2} if MPI.COMM_WORLD.size == 1 else
+           {"pc_type": "bjacobi", "sub_pc_type": "ilu", "sub_pc_factor_levels": 2})
+    krylov = {"ksp_type": "gmres", "ksp_rtol": 1e-12, "ksp_max_it": 2000,
+              "ksp_gmres_restart": 200, **ilu}
+    common = {"mesh.plane_cells": 3, "mesh.membrane_cells": 1}
+    assert deflection(**common, **{"solver.petsc": krylov}) == pytest.approx(
+        deflection(**common), rel=1e-6)
