@@ -6,7 +6,8 @@ dofs, 1 against 2 MPI ranks, for the direct (MUMPS) and the iterative solver.
     make scaling
 
 Cases: the 3D membrane (demos/membrane_3d.toml, W = 3 mm, 10 kPa) refined in its plane, and
-the 3D channel (demos/channel_3d.toml). Each case runs in its own `mpirun -n N` process after
+the 3D channel (demos/channel_3d.toml), as it is (no chamber pressure) and with the membrane
+pushed in by 8 kPa, direct and iterative (fsi/coupled_split.py). Each case runs in its own `mpirun -n N` process after
 an untimed warm-up solve on a tiny mesh (so JIT compilation is not timed); peak memory is the
 sum over ranks of their maximum resident size. One timing per case: on these machines single
 timings vary by 20-30 %. Prints a table, writes scaling_3d.json; with --docs the table
@@ -29,6 +30,9 @@ sys.path.insert(0, str(ROOT))
 MEMBRANE = ROOT / "demos" / "membrane_3d.toml"
 CHANNEL = ROOT / "demos" / "channel_3d.toml"
 ITERATIVE = {"solver.linear_solver": "iterative"}
+PUSHED = {"load.external_pressure": 8e3}
+FINER = {"mesh.plane_cells": 10, "mesh.fluid_cells": 4, "mesh.membrane_cells": 2}
+FINEST = {"mesh.plane_cells": 15, "mesh.fluid_cells": 6, "mesh.membrane_cells": 3}
 # (name, scene, overrides, ranks)
 CASES = (
     [(f"membrane, {n} plane cells, direct", MEMBRANE, {"mesh.plane_cells": n}, r)
@@ -36,13 +40,21 @@ CASES = (
     + [(f"membrane, {n} plane cells, iterative", MEMBRANE,
         {"mesh.plane_cells": n, **ITERATIVE}, r) for n, r in ((4, 1), (8, 1), (16, 1), (8, 2))]
     + [(f"channel, {mesh}, direct", CHANNEL, overrides, r)
-       for mesh, overrides in (("0.1 mm cells", {}),
-                               ("0.05 mm cells", {"mesh.plane_cells": 10, "mesh.fluid_cells": 4,
-                                                  "mesh.membrane_cells": 2}))
+       for mesh, overrides in (("0.1 mm cells", {}), ("0.05 mm cells", FINER))
        for r in (1, 2)]
+    # The coupled problem proper: the membrane pushed 25 um into the channel (8 kPa).
+    + [(f"channel 8 kPa, {mesh}, {solver}", CHANNEL,
+        {**PUSHED, **overrides, **({} if solver == "direct" else ITERATIVE)}, r)
+       for mesh, overrides, runs in (
+           ("0.1 mm cells", {}, ((s, r) for s in ("direct", "iterative") for r in (1, 2))),
+           ("0.05 mm cells", FINER, (("direct", 1), ("iterative", 1), ("iterative", 2))),
+           ("0.033 mm cells", FINEST, (("direct", 1), ("iterative", 1))))
+       for solver, r in runs]
 )
 QUICK = [c for c in CASES if "4 plane" in c[0] and c[3] == 1] + [
-    ("channel, coarse, direct", CHANNEL, {"mesh.plane_cells": 2, "mesh.fluid_cells": 1}, 1)]
+    (f"channel 8 kPa, coarse, {solver}", CHANNEL,
+     {**PUSHED, "mesh.plane_cells": 2, "mesh.fluid_cells": 1,
+      **({} if solver == "direct" else ITERATIVE)}, 1) for solver in ("direct", "iterative")]
 # The largest 3D problem solved here (its own row; about 4 minutes and 7 GB).
 LARGEST = ("membrane, 48 plane cells, direct", MEMBRANE, {"mesh.plane_cells": 48}, 1)
 
@@ -91,20 +103,29 @@ def _child(scene_file: Path, overrides: dict, ranks: int) -> dict:
 def _deflection(row: dict) -> str:
     """The deflection a row reports: into the channel (the plate), or outward (the channel's
     membrane, which the flow's pressure pushes out)."""
-    return "outward_deflection" if row["scene"].endswith("channel_3d.toml") else "max_deflection"
+    pushed_in = row["overrides"].get("load.external_pressure", 0) > 0
+    channel = row["scene"].endswith("channel_3d.toml")
+    return "outward_deflection" if channel and not pushed_in else "max_deflection"
+
+
+def _gap(row: dict, other: dict) -> float:
+    """The larger relative difference of the deflection and the pressure drop (if any)."""
+    keys = [_deflection(row)] + (["pressure_drop"] if other.get("pressure_drop") else [])
+    return max(abs(row[k] / other[k] - 1) for k in keys)
 
 
 def table(rows: list[dict]) -> str:
     lines = ["| case | ranks | dofs | Newton steps | Krylov its per step (mean, max) | "
-             "solve (s) | peak memory (MB) | kB/dof | deflection (µm) | vs 1 rank |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "solve (s) | peak memory (MB) | kB/dof | deflection (µm) | vs 1 rank | vs direct |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         its = r["krylov_per_newton_step"]
         krylov = (f"{sum(its) / len(its):.0f}, {max(its)}" if its and max(its) > 1 else "– (LU)")
         lines.append(
             f"| {r['case']} | {r['ranks']} | {r['dofs']} | {r['newton_steps']} | {krylov} | "
             f"{r['solve_s']:.1f} | {r['peak_memory_mb']:.0f} | {r['kb_per_dof']:.1f} | "
-            f"{r[_deflection(r)] * 1e6:.4f} | {r.get('vs_one_rank', '')} |")
+            f"{r[_deflection(r)] * 1e6:.4f} | {r.get('vs_one_rank', '')} | "
+            f"{r.get('vs_direct', '')} |")
     return "\n".join(lines)
 
 
@@ -118,6 +139,10 @@ def main(out: str = "results/scaling_3d", docs: str | None = None, quick: bool =
         one = next((o for o in rows if o["case"] == name and o["ranks"] == 1), None)
         if one is not None and ranks > 1:
             r["vs_one_rank"] = f"{abs(r[_deflection(r)] / one[_deflection(r)] - 1):.1e}"
+        direct = next((o for o in rows if o["case"] == name.replace("iterative", "direct")
+                       and o["ranks"] == 1 and "iterative" in name), None)
+        if direct is not None:
+            r["vs_direct"] = f"{_gap(r, direct):.1e}"
         rows.append(r)
         print(f"  {name:40s} n={ranks} {r['dofs']:7d} dofs  solve {r['solve_s']:7.1f} s  "
               f"{r['peak_memory_mb']:6.0f} MB", flush=True)

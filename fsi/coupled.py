@@ -19,7 +19,7 @@ import ufl
 from dolfinx import fem
 
 from forms import fluid, loads, mesh_motion, solid
-from fsi import walls
+from fsi import coupled_split, walls
 from fsi.discretisation import Discretisation
 from fsi.spaces import (
     boundary_condition,
@@ -90,7 +90,7 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
         bcs=bcs, coefficients=c, parts=parts, displacement=u, pressure_unit=p_unit,
-        momentum=momentum,
+        momentum=momentum, iterative=coupled_split.use_iterative,
     )
 
 

@@ -35,6 +35,9 @@ class Discretisation:
     momentum: Optional[Callable] = None
     # Sets the parts of the rest state that are not zero (a membrane's tension), or None.
     rest: Optional[Callable[[fem.Function], None]] = None
+    # Switches a NonlinearProblem of this discretisation to its iterative linear solver:
+    # iterative(problem, disc, user_options); None where there is none.
+    iterative: Optional[Callable] = None
 
     def set_rest(self) -> None:
         """The state at rest: no load, no flow, no deformation."""

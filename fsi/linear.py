@@ -47,7 +47,7 @@ ITERATIVE_OPTIONS = {
 DIRECT_ONLY = ("pc_factor_mat_solver_type", "mat_mumps_icntl_14")
 
 
-def _rigid_body_modes(coords: np.ndarray, components: np.ndarray, comm) -> PETSc.NullSpace:
+def rigid_body_modes(coords: np.ndarray, components: np.ndarray, comm) -> PETSc.NullSpace:
     """The rigid-body displacements at the given dofs (coordinates, component of each), as
     orthonormal vectors in the same (local) order: 3 modes in 2D, 6 in 3D."""
     dim = coords.shape[1]
@@ -67,11 +67,11 @@ def _rigid_body_modes(coords: np.ndarray, components: np.ndarray, comm) -> PETSc
     return PETSc.NullSpace().create(vectors=vecs, comm=comm)
 
 
-def use_iterative(problem, state: fem.Function, displacement: int, pressure: int,
-                  user_options=()) -> None:
-    """Switch `problem` (a NonlinearProblem on a mixed (u, pi) space) to the field split;
-    keys in user_options (the scene's solver.petsc) keep the user's values."""
-    W = state.function_space
+def use_iterative(problem, disc, user_options=()) -> None:
+    """Switch `problem` (a NonlinearProblem of `disc`, on a mixed (u, pi) space) to the field
+    split; keys in user_options (the scene's solver.petsc) keep the user's values."""
+    W = disc.state.function_space
+    displacement, pressure = disc.parts["displacement"], disc.parts["solid_pressure"]
     comm = W.mesh.comm
     owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
     start = W.dofmap.index_map.local_range[0] * W.dofmap.index_map_bs
@@ -87,7 +87,7 @@ def use_iterative(problem, state: fem.Function, displacement: int, pressure: int
             bs = V.dofmap.index_map_bs
             j = np.flatnonzero(keep)[order]  # unrolled dofs of V: node j // bs, component j % bs
             coords = V.tabulate_dof_coordinates()[j // bs, : W.mesh.geometry.dim]
-            nullspace = _rigid_body_modes(coords, j % bs, comm)
+            nullspace = rigid_body_modes(coords, j % bs, comm)
     # PCFIELDSPLIT attaches a near-nullspace composed on a field's IS to that block.
     # A node's components are consecutive in the block (dolfinx keeps them together), so the
     # block is made of 3x3 (2x2) node blocks: GAMG aggregates nodes, not single components.

@@ -129,10 +129,10 @@ def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, physics=None) -> Solver
 
 def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProblem:
     s = scene.solver
-    if s.linear_solver == "iterative" and (disc.parts.get("velocity") is not None
-                                           or disc.parts.get("solid_pressure") is None):
+    if s.linear_solver == "iterative" and disc.iterative is None:
         raise SceneError(f"scene key 'solver.linear_solver' = {s.linear_solver!r} is for "
-                         "scenes that solve the solid alone (no flow, a deformable wall)")
+                         "deformable solid walls (alone, or coupled to a flow); this scene "
+                         "has none")
     problem = NonlinearProblem(
         disc.residual, disc.state, disc.bcs,
         petsc_options_prefix=f"fsi{next(_prefix_counter)}_",
@@ -140,10 +140,7 @@ def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProb
         min_jacobian=disc.min_jacobian_fn(),
     )
     if s.linear_solver == "iterative":
-        from fsi.linear import use_iterative
-
-        use_iterative(problem, disc.state, disc.parts["displacement"],
-                      disc.parts["solid_pressure"], user_options=s.petsc)
+        disc.iterative(problem, disc, s.petsc)
     problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
     return problem
 

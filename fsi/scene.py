@@ -258,8 +258,9 @@ class Solver:
     max_retries: int = param(8, "-", "step halvings after a failed Newton before giving up",
                              _non_negative)
     linear_solver: str = param(
-        "direct", "-", "'direct' (MUMPS LU) or 'iterative' (FGMRES with a Schur field split, "
-        "AMG on the displacement; solid-only scenes such as membrane-3d)",
+        "direct", "-", "'direct' (MUMPS LU) or 'iterative' (FGMRES with field splits and AMG; "
+        "for deformable solid walls: alone, e.g. membrane-3d, or coupled to the flow, e.g. "
+        "channel-3d)",
         _one_of("direct", "iterative"),
     )
     petsc: dict = param({}, "-", "extra PETSc options, PETSc's own keys (e.g. snes_monitor)")

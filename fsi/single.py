@@ -12,7 +12,7 @@ import ufl
 from dolfinx import fem
 
 from forms import loads
-from fsi import walls
+from fsi import linear, walls
 from fsi.channel import restrict
 from fsi.coupled import fluid_rows
 from fsi.discretisation import Discretisation
@@ -60,6 +60,7 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
         bcs=bcs, coefficients=c, parts=parts, displacement=u,
+        iterative=linear.use_iterative if mixed else None,
     )
 
 

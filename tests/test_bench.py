@@ -37,16 +37,20 @@ def test_bench_smoke(tmp_path):
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
 def test_scaling_smoke(tmp_path):
     """The 3D scaling harness (quick cases): its table, JSON and the docs block it rewrites;
-    the iterative and the direct solver give the same plate deflection."""
+    the iterative and the direct solver give the same plate deflection and the same coupled
+    channel (membrane pushed in)."""
     scaling = load_script(ROOT / "benchmarks" / "scaling_3d.py")
     docs = tmp_path / "performance.md"
     docs.write_text("x\n<!-- scaling:begin -->\nold\n<!-- scaling:end -->\ntail\n")
     result = scaling.main(out=str(tmp_path), docs=str(docs), quick=True)
     assert json.loads((tmp_path / "scaling_3d.json").read_text()) == result
-    direct, iterative, channel = result["cases"]
+    direct, iterative, channel, channel_iterative = result["cases"]
     assert iterative["max_deflection"] == pytest.approx(direct["max_deflection"], rel=1e-6)
     assert max(iterative["krylov_per_newton_step"]) > 1  # Krylov counts are recorded
-    assert channel["outward_deflection"] > 0 and channel["peak_memory_mb"] > 0
+    assert channel["max_deflection"] > 0 and channel["peak_memory_mb"] > 0
+    for key in ("max_deflection", "pressure_drop"):
+        assert channel_iterative[key] == pytest.approx(channel[key], rel=1e-6)
+    assert float(channel_iterative["vs_direct"]) < 1e-6
     text = docs.read_text()
     assert "old" not in text and "| membrane, 4 plane cells, iterative | 1 |" in text
 

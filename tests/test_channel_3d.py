@@ -81,6 +81,30 @@ def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
     assert out["pressure_drop"] < rigid["pressure_drop"] < pushed["pressure_drop"]
 
 
+def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
+    """The swapped-rows field split (fsi/coupled_split.py) on the coupled channel with the
+    membrane pushed in: MUMPS's state, and Krylov iterations per Newton step that grow far
+    slower than the mesh (measured: max 12 then 18 from 2.1k to 7.2k dofs, dofs^0.34)."""
+    pushed = {"load.external_pressure": 8e3}
+    worst, dofs = [], []
+    for n in (1, 2):
+        mesh = {"mesh.plane_cells": 2 * n, "mesh.fluid_cells": n}
+        direct, _, _ = solved(**pushed, **mesh)
+        solver = build(scenes.apply_overrides(scenes.load(DEMO), {
+            **pushed, **mesh, "solver.linear_solver": "iterative"}))
+        steps = []
+        solver.problem.snes.setMonitor(
+            lambda snes, it, norm: steps.append(snes.getKSP().getIterationNumber()) if it else None)
+        solve_scene(solver)
+        iterative = observables(solver.disc)
+        for key in ("pressure_drop", "max_deflection"):
+            assert iterative[key] == pytest.approx(direct[key], rel=1e-6), key
+        worst.append(max(steps))
+        dofs.append(solver.dofs)
+    growth = math.log(worst[1] / worst[0]) / math.log(dofs[1] / dofs[0])
+    assert worst[1] < 40 and growth < 0.5, (worst, dofs)
+
+
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
 def test_one_and_two_ranks_agree(shared_tmp):
     results = {}

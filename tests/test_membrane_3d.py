@@ -72,9 +72,9 @@ def test_iterative_solver_matches_the_direct_one():
     assert iterative == pytest.approx(direct, rel=1e-6)
 
 
-def test_iterative_solver_needs_a_solid_only_scene():
+def test_iterative_solver_needs_a_deformable_solid_wall():
     scene = scenes.load(ROOT / "demos" / "microchannel_2d.toml",
-                        ["solver.linear_solver=iterative"])
+                        ["solver.linear_solver=iterative", "wall.model=rigid"])
     with pytest.raises(scenes.SceneError, match="solver.linear_solver"):
         build(scene)
 

@@ -1,0 +1,213 @@
+"""An iterative linear solver for the monolithic fluid-structure Newton system (3D channels).
+
+The monolithic rows share test functions across the interface (fsi/coupled.py): at a node of
+the wall the velocity's row holds the solid's equilibrium and the displacement's row its
+kinematics v = 0. Split by unknowns, the velocity block is then empty in the solid and the
+displacement block holds only the (weighted-down) mesh motion there: no block preconditioner
+can work on that. So the preconditioner works on the same system with those two rows swapped
+at every free node of the wall,
+
+    A x = b   <=>   (P A) x = P b,   P the swap (its own inverse),
+
+which has the physics' own diagonal blocks: the wall's displacement with its equilibrium (and
+its pressure), the mesh's displacement with the mesh motion, the fluid's velocity with its
+momentum (and its pressure). M^-1 = B^-1 P with B ~ P A is a preconditioner of A: Krylov
+iterates on the true system, residuals and convergence tests are the true ones.
+
+B^-1 is a multiplicative (block Gauss-Seidel) field split in the order wall, mesh, fluid:
+  wall  (u, v at the wall's nodes, its pressure pi): LU (MUMPS), a thin layer of the mesh;
+  mesh  (u at the fluid's nodes): smoothed-aggregation AMG with the rigid-body modes;
+  fluid (v at the fluid's nodes, p): Schur-complement split, AMG on the velocity, AMG on the
+        'selfp' approximation of the pressure Schur complement.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from dolfinx import fem
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from fsi.linear import DIRECT_ONLY, rigid_body_modes
+from geometry import Marker
+
+OUTER_OPTIONS = {
+    "ksp_type": "fgmres",
+    "ksp_rtol": 1e-8,
+    "ksp_atol": 1e-14,
+    "ksp_max_it": 1000,
+    "ksp_gmres_restart": 200,
+}
+# The split's own options, under the prefix "<problem's prefix>rows_": a scene changes them
+# through solver.petsc with that "rows_" in front (e.g. rows_fieldsplit_mesh_pc_type = "gamg").
+SPLIT_OPTIONS = {
+    "pc_fieldsplit_type": "multiplicative",
+    "fieldsplit_wall_ksp_type": "preonly",
+    "fieldsplit_wall_pc_type": "lu",
+    "fieldsplit_wall_pc_factor_mat_solver_type": "mumps",
+    "fieldsplit_wall_mat_mumps_icntl_14": 100,
+    "fieldsplit_mesh_ksp_type": "preonly",
+    "fieldsplit_mesh_pc_type": "hypre",
+    "fieldsplit_fluid_ksp_type": "preonly",
+    "fieldsplit_fluid_pc_type": "fieldsplit",
+    "fieldsplit_fluid_pc_fieldsplit_type": "schur",
+    "fieldsplit_fluid_pc_fieldsplit_schur_fact_type": "full",
+    "fieldsplit_fluid_pc_fieldsplit_schur_precondition": "selfp",
+    "fieldsplit_fluid_fieldsplit_v_ksp_type": "preonly",
+    "fieldsplit_fluid_fieldsplit_v_pc_type": "hypre",
+    "fieldsplit_fluid_fieldsplit_p_ksp_type": "preonly",
+    "fieldsplit_fluid_fieldsplit_p_pc_type": "hypre",
+}
+SPLIT_PREFIX = "rows_"
+
+
+def _owned_sorted(local: np.ndarray, owned: int) -> np.ndarray:
+    local = np.unique(local)
+    return local[local < owned]
+
+
+def _constrained(bcs, n_local: int) -> np.ndarray:
+    mask = np.zeros(n_local, dtype=bool)
+    for bc in bcs:
+        dofs, _ = bc.dof_indices()
+        mask[dofs] = True
+    return mask
+
+
+class _Partition:
+    """Which owned dofs (local indices of the mixed space) go to which split, and the pairs of
+    rows swapped."""
+
+    def __init__(self, W, result, parts, bcs):
+        owned = W.dofmap.index_map.size_local
+        n_local = owned + W.dofmap.index_map.num_ghosts
+        fixed = _constrained(bcs, n_local)
+        solid = result.cell_tags.find(Marker.SOLID)
+        v_list, u_list = (W.sub(parts[k]).dofmap.list for k in ("velocity", "displacement"))
+        # Cell-local positions match between two equal sub-elements: same node, same component.
+        pairs = np.unique(np.column_stack([v_list[solid].ravel(), u_list[solid].ravel()]),
+                          axis=0)
+        pairs = pairs[pairs[:, 0] < owned]  # a node's dofs of all fields have one owner
+        free = ~fixed[pairs[:, 0]] & ~fixed[pairs[:, 1]]
+        self.swapped = pairs[free]
+
+        def all_of(name):
+            i = parts.get(name)
+            return np.zeros(0, np.int32) if i is None else _owned_sorted(
+                W.sub(i).dofmap.list.ravel(), owned)
+
+        v_all, u_all = all_of("velocity"), all_of("displacement")
+        v_wall, u_wall = (_owned_sorted(pairs[:, k], owned) for k in (0, 1))
+        self.wall = np.union1d(np.union1d(v_wall, u_wall), all_of("solid_pressure"))
+        self.mesh = np.setdiff1d(u_all, u_wall)
+        self.velocity = np.setdiff1d(v_all, v_wall)
+        self.pressure = all_of("pressure")
+        self.fluid = np.union1d(self.velocity, self.pressure)
+        self.owned = owned
+        # Coordinates and component of each mesh dof, for its rigid-body modes.
+        V, parent = W.sub(parts["displacement"]).collapse()
+        bs = V.dofmap.index_map_bs
+        where = np.full(n_local, -1)
+        where[np.asarray(parent)] = np.arange(len(parent))
+        j = where[self.mesh]
+        self.mesh_coords = V.tabulate_dof_coordinates()[j // bs, : W.mesh.geometry.dim]
+        self.mesh_components = j % bs
+
+
+def _is(local: np.ndarray, start: int, comm, block: int = 1) -> PETSc.IS:
+    index = PETSc.IS().createGeneral((local + start).astype(PETSc.IntType), comm=comm)
+    if block > 1:
+        index.setBlockSize(block)
+    return index
+
+
+def _swap_matrix(part: _Partition, start: int, comm) -> PETSc.Mat:
+    """The permutation P of the owned rows: P A has A's rows of each swapped pair exchanged."""
+    n = part.owned
+    target = np.arange(n, dtype=PETSc.IntType)
+    v, u = part.swapped[:, 0], part.swapped[:, 1]
+    target[v], target[u] = u, v
+    P = PETSc.Mat().createAIJ(((n, None), (n, None)), nnz=(1, 0), comm=comm)
+    rows = np.arange(start, start + n + 1, dtype=PETSc.IntType) - start
+    P.setValuesCSR(rows, (target + start).astype(PETSc.IntType), np.ones(n))
+    P.assemble()
+    return P
+
+
+class SwappedRowsPC:
+    """PETSc python PC: y = B^-1 (P x), B the field split of P A (module docstring)."""
+
+    def __init__(self, part: _Partition, W, prefix: str):
+        comm = W.mesh.comm
+        self.comm = comm
+        start = W.dofmap.index_map.local_range[0]
+        self.P = _swap_matrix(part, start, comm)
+        self.part = part
+        self.start = start
+        self.prefix = prefix
+        dim = W.mesh.geometry.dim
+        self.splits = {"wall": _is(part.wall, start, comm),
+                       "mesh": _is(part.mesh, start, comm, dim),
+                       "fluid": _is(part.fluid, start, comm)}
+        self.mesh_modes = rigid_body_modes(part.mesh_coords, part.mesh_components, comm)
+        self.splits["mesh"].compose("nearnullspace", self.mesh_modes)
+        # The fluid split's own numbering (its rows in the order of part.fluid).
+        offset = comm.exscan(len(part.fluid)) or 0
+        pos_v = np.flatnonzero(np.isin(part.fluid, part.velocity))
+        pos_p = np.flatnonzero(np.isin(part.fluid, part.pressure))
+        self.fluid_splits = {"v": _is(pos_v, offset, comm, dim), "p": _is(pos_p, offset, comm)}
+        self.B = None
+        self.inner = None
+        self.w = None
+
+    def setUp(self, pc):
+        A, _ = pc.getOperators()
+        if self.B is None:
+            self.B = self.P.matMult(A)
+            self.w = self.B.createVecLeft()
+            self.inner = PETSc.PC().create(self.comm)
+            self.inner.setOptionsPrefix(self.prefix)
+            self.inner.setOperators(self.B, self.B)
+            self.inner.setType("fieldsplit")
+            self.inner.setFieldSplitIS(*self.splits.items())
+            self.inner.setFromOptions()
+            self.inner.setUp()
+            fluid = self.inner.getFieldSplitSubKSP()[2].getPC()
+            fluid.setType("fieldsplit")
+            fluid.setFieldSplitIS(*self.fluid_splits.items())
+            fluid.setFromOptions()
+        else:
+            self.P.matMult(A, result=self.B)
+            self.inner.setOperators(self.B, self.B)
+        self.inner.setUp()
+
+    def apply(self, pc, x, y):
+        self.P.mult(x, self.w)
+        self.inner.apply(self.w, y)
+
+
+def use_iterative(problem, disc, user_options=()) -> None:
+    """Switch `problem` (the monolithic FSI NonlinearProblem of `disc`) to FGMRES with the
+    swapped-rows field split; keys in user_options (the scene's solver.petsc) keep the user's
+    values."""
+    W = disc.state.function_space
+    prefix = problem.snes.getOptionsPrefix()
+    opts = PETSc.Options()
+    for key in DIRECT_ONLY:
+        opts.delValue(f"{prefix}{key}")
+    wanted = {**OUTER_OPTIONS, **{SPLIT_PREFIX + k: v for k, v in SPLIT_OPTIONS.items()}}
+    for key, value in wanted.items():
+        if key not in user_options:
+            opts[f"{prefix}{key}"] = value
+    if "pc_type" in user_options:  # the user's own preconditioner, on the FGMRES above
+        problem.snes.setFromOptions()
+        return
+    opts[f"{prefix}pc_type"] = "python"  # so that setFromOptions keeps the context below
+    context = SwappedRowsPC(_Partition(W, disc.mesh, disc.parts, disc.bcs), W,
+                            prefix + SPLIT_PREFIX)
+    ksp = problem.snes.getKSP()
+    pc = ksp.getPC()
+    pc.setType("python")
+    pc.setPythonContext(context)
+    ksp.setFromOptions()
+    problem.snes.setFromOptions()
