@@ -40,7 +40,7 @@ channel-3d: setup
 	$(ENV) python benchmarks/channel_3d.py --out results/channel_3d --docs docs/channel_3d.md
 
 # 3D solver scaling (not a test): iterations, time and memory against dofs, 1 and 2 ranks,
-# direct and iterative; regenerates its table in docs/performance.md. About 15 minutes.
+# direct and iterative; regenerates its table in docs/performance.md. About 30 minutes.
 scaling: setup
 	$(ENV) python benchmarks/scaling_3d.py --out results/scaling_3d --docs docs/performance.md
 

@@ -3,13 +3,15 @@ the rigid-duct prediction (Mortensen et al. 2005) - the paper's Fig. 7 finding -
 mesh with a rigid wall, which separates the membrane's effect from the discretisation's.
 
     scripts/fsi-env python benchmarks/channel_3d.py [--coarse] [--out results/channel_3d]
-                                                    [--docs docs/channel_3d.md]
+                            [--docs docs/channel_3d.md] [--linear-solver iterative|direct]
     make channel-3d
 
 Water, the paper's 29 mm channel, flow rates up to 100 ml/h in both widths, without a chamber
-pressure (the flow's own pressure pushes the membrane out) and with 8 kPa (it is pushed in). Prints a table, writes
-channel_3d.json and channel_3d.png; with --docs the table replaces the generated part of
-that file. --coarse runs a smoke version (what the tests run).
+pressure (the flow's own pressure pushes the membrane out) and with 8 kPa (it is pushed in).
+Prints a table, writes channel_3d.json and channel_3d.png; with --docs the table replaces the
+generated part of that file. --coarse runs a smoke version (what the tests run). The
+deformable channels are solved with the iterative solver (fsi/coupled_split.py) unless
+--linear-solver direct.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ PRESSURES = (0.0, 8e3)  # chamber pressure on the membrane (Pa), as in the 2D Fi
 MESH = {"full": (0.1e-3, 2, 1), "fine": (0.05e-3, 4, 2), "coarse": (0.25e-3, 1, 1)}
 
 
-def _scene(width: float, flows, mesh: str, rigid: bool, pe: float):
+def _scene(width: float, flows, mesh: str, rigid: bool, pe: float, linear_solver: str):
     from fsi import scene as scenes
 
     h, layers, wall_layers = MESH[mesh]
@@ -44,20 +46,23 @@ def _scene(width: float, flows, mesh: str, rigid: bool, pe: float):
     if len(velocities) > 1:
         overrides.update({"sweep.parameter": "fluid.inlet_velocity",
                           "sweep.values": velocities})
-    if rigid:
+    if rigid:  # a rigid channel is the fluid alone: MUMPS
         overrides["wall.model"] = "rigid"
+    else:
+        overrides["solver.linear_solver"] = linear_solver
     return scenes.apply_overrides(base, overrides)
 
 
-def series(width: float, flows, mesh: str, out: Path, pe: float = 0.0) -> dict:
+def series(width: float, flows, mesh: str, out: Path, pe: float = 0.0,
+           linear_solver: str = "iterative") -> dict:
     """Delta p against Q of the deformable and the rigid channel on the same mesh, chamber
-    pressure pe on the membrane."""
+    pressure pe on the membrane; the deformable one solved with linear_solver."""
     from fsi import rigid_channel
     from fsi.run import run
 
     rows = {}
     for rigid in (False, True):
-        scene = _scene(width, flows, mesh, rigid, pe)
+        scene = _scene(width, flows, mesh, rigid, pe, linear_solver)
         folder = out / f"{mesh}_{width * 1e3:g}mm_{pe:g}Pa_{'rigid' if rigid else 'fsi'}"
         t0 = time.perf_counter()
         summary = run(scene, folder, write_fields=False)
@@ -80,22 +85,24 @@ def series(width: float, flows, mesh: str, out: Path, pe: float = 0.0) -> dict:
     rows["flows_ml_h"] = list(flows)
     rows["width_m"] = width
     rows["external_pressure_Pa"] = pe
+    rows["linear_solver"] = linear_solver
     return rows
 
 
 def table(results: dict) -> str:
-    lines = ["| channel | mesh | pe (kPa) | dofs | Q (ml/h) | Δp FSI (Pa) | Δp rigid, same mesh "
-             "(Pa) | Δp Mortensen (Pa) | FSI vs Mortensen | rigid vs Mortensen | FSI vs rigid | "
-             "deflection out / in (µm) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| channel | mesh | FSI solver | pe (kPa) | dofs | FSI solve (s) | Q (ml/h) | "
+             "Δp FSI (Pa) | Δp rigid, same mesh (Pa) | Δp Mortensen (Pa) | FSI vs Mortensen | "
+             "rigid vs Mortensen | FSI vs rigid | deflection out / in (µm) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for key, s in results["series"].items():
         name, mesh, _ = key.split("/")
         for k, q in enumerate(s["flows_ml_h"]):
             fsi, rig, mort = (s["fsi"]["pressure_drop"][k], s["rigid"]["pressure_drop"][k],
                               s["mortensen"][k])
             lines.append(
-                f"| {name} ({s['width_m'] * 1e3:g} mm) | {mesh} | "
-                f"{s['external_pressure_Pa'] / 1e3:g} | {s['fsi']['dofs']} | {q:g} | "
+                f"| {name} ({s['width_m'] * 1e3:g} mm) | {mesh} | {s['linear_solver']} | "
+                f"{s['external_pressure_Pa'] / 1e3:g} | {s['fsi']['dofs']} | "
+                f"{s['fsi']['seconds']:.0f} | {q:g} | "
                 f"{fsi:.2f} | {rig:.2f} | {mort:.2f} | {fsi / mort - 1:+.3%} | "
                 f"{rig / mort - 1:+.3%} | {fsi / rig - 1:+.3%} | "
                 f"{s['fsi']['outward_deflection'][k] * 1e6:.2f} / "
@@ -133,7 +140,7 @@ def plot(results: dict, path: Path) -> None:
 
 
 def main(out: str = "results/channel_3d", docs: str | None = None,
-         coarse: bool = False) -> dict:
+         coarse: bool = False, linear_solver: str = "iterative") -> dict:
     from mpi4py import MPI
 
     out = Path(out)
@@ -141,7 +148,8 @@ def main(out: str = "results/channel_3d", docs: str | None = None,
     runs = ([("narrow", "coarse", top, 0.0), ("wide", "coarse", top, 0.0)] if coarse else
             [(name, "full", FLOWS_ML_H, pe) for pe in PRESSURES for name in WIDTHS]
             + [("narrow", "fine", top, 0.0)])
-    results = {"series": {f"{name}/{mesh}/{pe:g}": series(WIDTHS[name], flows, mesh, out, pe)
+    results = {"series": {f"{name}/{mesh}/{pe:g}": series(WIDTHS[name], flows, mesh, out, pe,
+                                                          linear_solver)
                           for name, mesh, flows, pe in runs}}
     text = table(results)
     if MPI.COMM_WORLD.rank == 0:
@@ -168,5 +176,7 @@ if __name__ == "__main__":
     parser.add_argument("--out", default="results/channel_3d")
     parser.add_argument("--docs", default=None)
     parser.add_argument("--coarse", action="store_true")
+    parser.add_argument("--linear-solver", default="iterative", choices=("iterative", "direct"),
+                        help="for the deformable channels (the rigid ones use MUMPS)")
     args = parser.parse_args()
-    main(args.out, args.docs, args.coarse)
+    main(args.out, args.docs, args.coarse, args.linear_solver)

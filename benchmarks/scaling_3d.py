@@ -7,11 +7,11 @@ dofs, 1 against 2 MPI ranks, for the direct (MUMPS) and the iterative solver.
 
 Cases: the 3D membrane (demos/membrane_3d.toml, W = 3 mm, 10 kPa) refined in its plane, and
 the 3D channel (demos/channel_3d.toml), as it is (no chamber pressure) and with the membrane
-pushed in by 8 kPa, direct and iterative (fsi/coupled_split.py). Each case runs in its own `mpirun -n N` process after
-an untimed warm-up solve on a tiny mesh (so JIT compilation is not timed); peak memory is the
-sum over ranks of their maximum resident size. One timing per case: on these machines single
-timings vary by 20-30 %. Prints a table, writes scaling_3d.json; with --docs the table
-replaces the generated part of docs/performance.md.
+pushed in by 8 kPa, direct and iterative (fsi/coupled_split.py). Each case runs in its own
+`mpirun -n N` process after an untimed warm-up solve on a tiny mesh (so JIT compilation is not
+timed); peak memory is the sum over ranks of their maximum resident size. One timing per
+case: on these machines single timings vary by 20-30 %. Prints a table, writes
+scaling_3d.json; with --docs the table replaces the generated part of docs/performance.md.
 """
 
 from __future__ import annotations

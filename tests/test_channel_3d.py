@@ -133,7 +133,7 @@ def test_benchmark_smoke(tmp_path):
         assert s["fsi"]["outward_deflection"][-1] > 0
         assert s["rigid"]["pressure_drop"][-1] == pytest.approx(s["mortensen"][-1], rel=0.05)
     text = docs.read_text()
-    assert "old" not in text and "| narrow (0.5 mm) | coarse | 0 |" in text
+    assert "old" not in text and "| narrow (0.5 mm) | coarse | iterative | 0 |" in text
     assert (tmp_path / "channel_3d" / "channel_3d.png").stat().st_size > 0
 
 

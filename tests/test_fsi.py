@@ -53,6 +53,16 @@ def test_coupled_conserves_mass_and_holds_the_wall():
     assert MPI.COMM_WORLD.allreduce(vmax, op=MPI.MAX) < 1e-6  # scaled by U0
 
 
+def test_iterative_solver_matches_mumps_on_the_paper_scene():
+    """The coupled field split (fsi/coupled_split.py) in 2D: MUMPS's state to Newton's
+    tolerance, with the wall pressed more than 0.3 H into the channel."""
+    direct = observables(solve(coarse()).disc)
+    iterative = observables(solve(coarse(**{"solver.linear_solver": "iterative"})).disc)
+    assert direct["max_deflection"] > 0.3 * coarse().geometry.H
+    for key in ("max_deflection", "pressure_drop", "flow_rate"):
+        assert iterative[key] == pytest.approx(direct[key], rel=1e-6), key
+
+
 def test_flow_pushes_membrane_back():
     """Paper Fig. 9: the deflection decreases as U0 grows (fluid pressure under the membrane)."""
     d = [observables(solve(coarse(**{"fluid.inlet_velocity": u})).disc)["max_deflection"]
