@@ -35,7 +35,7 @@ validate: setup
 	$(ENV) python benchmarks/validate.py --out results/validation --docs docs/validation.md
 
 # 3D channel FSI (not a test): pressure drop against flow rate, narrow and wide channel,
-# beside the rigid duct, pe = 0 and 8 kPa; regenerates docs/channel_3d.md. About 6 minutes.
+# beside the rigid duct, pe = 0 and 8 kPa; regenerates docs/channel_3d.md. About 7 minutes.
 channel-3d: setup
 	$(ENV) python benchmarks/channel_3d.py --out results/channel_3d --docs docs/channel_3d.md
 

@@ -2,7 +2,7 @@
 dofs, 1 against 2 MPI ranks, for the direct (MUMPS) and the iterative solver.
 
     scripts/fsi-env python benchmarks/scaling_3d.py [--quick] [--out results/scaling_3d]
-                                                    [--docs docs/performance.md]
+                                    [--docs docs/performance.md] [--only "channel 8 kPa"]
     make scaling
 
 Cases: the 3D membrane (demos/membrane_3d.toml, W = 3 mm, 10 kPa) refined in its plane, and
@@ -97,7 +97,8 @@ def _child(scene_file: Path, overrides: dict, ranks: int) -> dict:
     cmd = ["mpirun", "-n", str(ranks), sys.executable, __file__, "--child", str(scene_file),
            json.dumps(overrides)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    # The last JSON line (PETSc may print its warnings about unused options after it).
+    return json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
 
 
 def _deflection(row: dict) -> str:
@@ -129,26 +130,42 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def main(out: str = "results/scaling_3d", docs: str | None = None, quick: bool = False,
-         largest: bool = True) -> dict:
-    cases = QUICK if quick else CASES + ([LARGEST] if largest else [])
-    rows = []
-    for name, scene_file, overrides, ranks in cases:
-        r = {"case": name, "scene": str(scene_file.relative_to(ROOT)), "overrides": overrides,
-             **_child(scene_file, overrides, ranks)}
-        one = next((o for o in rows if o["case"] == name and o["ranks"] == 1), None)
-        if one is not None and ranks > 1:
+def _compare(rows: list[dict]) -> None:
+    """Each row against the 1-rank run of its case and the direct run of its mesh."""
+    for r in rows:
+        one = next((o for o in rows if o["case"] == r["case"] and o["ranks"] == 1), None)
+        if one is not None and r["ranks"] > 1:
             r["vs_one_rank"] = f"{abs(r[_deflection(r)] / one[_deflection(r)] - 1):.1e}"
-        direct = next((o for o in rows if o["case"] == name.replace("iterative", "direct")
-                       and o["ranks"] == 1 and "iterative" in name), None)
+        direct = next((o for o in rows if "iterative" in r["case"] and o["ranks"] == 1
+                       and o["case"] == r["case"].replace("iterative", "direct")), None)
         if direct is not None:
             r["vs_direct"] = f"{_gap(r, direct):.1e}"
+
+
+def main(out: str = "results/scaling_3d", docs: str | None = None, quick: bool = False,
+         largest: bool = True, only: str | None = None) -> dict:
+    """Run the cases (with `only`, those whose name contains it, the others kept from the
+    last scaling_3d.json in `out`)."""
+    cases = QUICK if quick else CASES + ([LARGEST] if largest else [])
+    out_dir = Path(out)
+    kept = {}
+    if only:
+        previous = json.loads((out_dir / "scaling_3d.json").read_text())["cases"]
+        kept = {(r["case"], r["ranks"]): r for r in previous}
+    rows = []
+    for name, scene_file, overrides, ranks in cases:
+        if only and only not in name:
+            if (name, ranks) in kept:
+                rows.append(kept[(name, ranks)])
+            continue
+        r = {"case": name, "scene": str(scene_file.relative_to(ROOT)), "overrides": overrides,
+             **_child(scene_file, overrides, ranks)}
         rows.append(r)
         print(f"  {name:40s} n={ranks} {r['dofs']:7d} dofs  solve {r['solve_s']:7.1f} s  "
               f"{r['peak_memory_mb']:6.0f} MB", flush=True)
+    _compare(rows)
     text = table(rows)
     print(text)
-    out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     result = {"cases": rows}
     (out_dir / "scaling_3d.json").write_text(json.dumps(result, indent=2) + "\n")
@@ -165,6 +182,8 @@ if __name__ == "__main__":
     p.add_argument("--docs", default=None)
     p.add_argument("--quick", action="store_true")
     p.add_argument("--no-largest", action="store_true")
+    p.add_argument("--only", help="rerun the cases whose name contains this; keep the others "
+                                  "from the last scaling_3d.json in --out")
     p.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     a = p.parse_args()
     if a.child:
@@ -174,4 +193,4 @@ if __name__ == "__main__":
         if MPI.COMM_WORLD.rank == 0:
             print(json.dumps(result))
     else:
-        main(a.out, a.docs, a.quick, not a.no_largest)
+        main(a.out, a.docs, a.quick, not a.no_largest, a.only)

@@ -17,15 +17,22 @@ iterates on the true system, residuals and convergence tests are the true ones.
 B^-1 is a multiplicative (block Gauss-Seidel) field split in the order wall, mesh, fluid:
   wall  (u and v at the wall's nodes, its pressure pi): LU (MUMPS) - a thin layer of the mesh;
   mesh  (u at the fluid's nodes): BoomerAMG;
-  fluid (v at the fluid's nodes, p): Schur-complement split, BoomerAMG on the velocity and on
-        the 'selfp' approximation of the pressure Schur complement.
-The coupling itself costs little: with all three blocks solved exactly FGMRES needs 2-3
-iterations per Newton step (3D channel demo, membrane pushed in by 8 kPa). What sets the count
-is the Stokes block, measured on that scene (12k dofs, Krylov iterations per Newton step,
-the mesh block on GAMG): selfp + BoomerAMG 12-24; selfp + Jacobi 37-51, + GAMG 43-83; the
-pressure mass matrix (-eta M_p, the textbook Stokes choice) 77-257 (why it does so much worse
-here is not established); LSC 20-62. The mesh block on BoomerAMG instead of GAMG with the
-rigid-body modes: 12-19 against 12-24, and 16-30 against 16-53 at 66k dofs.
+  fluid (v at the fluid's nodes, p): Schur-complement split, smoothed-aggregation AMG with
+        ILU(0) smoothing on the velocity, BoomerAMG on the 'selfp' approximation of the
+        pressure Schur complement.
+Measured on the 3D channel demo (Krylov iterations per Newton step):
+- The coupling itself costs little: with all three blocks solved exactly FGMRES needs 2-3
+  (membrane pushed in by 8 kPa); with the fluid's block alone solved exactly, 2-4 at Re = 40
+  (0.2 m/s). What sets the count is the fluid.
+- Velocity block, Re = 10, 12k / 66k / 206k dofs: BoomerAMG 12-19 / 16-30 / mean 33, max 42;
+  ILU(0) 12-21 / 15-35 / mean 47, max 67; GAMG with ILU(0) smoothing 12-19 / 16-31 / 20-47.
+  At Re = 40 (12k) BoomerAMG stalls (965 in one step), ILU(0) needs 48-51, GAMG with ILU(0)
+  smoothing 45-48 and an exact solve 44-47: there the 'selfp' Schur approximation limits.
+- Pressure Schur complement, at Re = 10 with the mesh block on GAMG: selfp + BoomerAMG 12-24;
+  selfp + Jacobi 37-51, + GAMG 43-83; the pressure mass matrix (-eta M_p, the textbook Stokes
+  choice) 77-257 (why it does so much worse here is not established); LSC 20-62.
+- Mesh block: BoomerAMG 12-19 against GAMG with the rigid-body modes 12-24 (66k dofs: 16-30
+  against 16-53).
 """
 
 from __future__ import annotations
@@ -59,7 +66,11 @@ SPLIT_OPTIONS = {
     "fieldsplit_fluid_pc_fieldsplit_schur_fact_type": "full",
     "fieldsplit_fluid_pc_fieldsplit_schur_precondition": "selfp",
     "fieldsplit_fluid_fieldsplit_v_ksp_type": "preonly",
-    "fieldsplit_fluid_fieldsplit_v_pc_type": "bjacobi",  # ILU(0) on each rank's block
+    # Smoothed aggregation with ILU(0) smoothing (on each rank's block): robust to convection.
+    "fieldsplit_fluid_fieldsplit_v_pc_type": "gamg",
+    "fieldsplit_fluid_fieldsplit_v_mg_levels_ksp_type": "richardson",
+    "fieldsplit_fluid_fieldsplit_v_mg_levels_pc_type": "bjacobi",
+    "fieldsplit_fluid_fieldsplit_v_mg_levels_ksp_max_it": 2,
     "fieldsplit_fluid_fieldsplit_p_ksp_type": "preonly",
     "fieldsplit_fluid_fieldsplit_p_pc_type": "hypre",
 }

@@ -35,15 +35,25 @@ _REASONS = {
     "DIVERGED_FUNCTION_DOMAIN": "inverted element (det F <= 0)",
     "DIVERGED_FNORM_NAN": "residual is NaN (inverted element or overflow)",
     "DIVERGED_MAX_IT": "maximum Newton iterations reached",
-    "DIVERGED_LINEAR_SOLVE": "linear solve failed (singular Jacobian?)",
     "DIVERGED_LINE_SEARCH": "line search failed (diverging Newton)",
     "DIVERGED_DTOL": "residual grew beyond the divergence tolerance",
     "DIVERGED_FUNCTION_COUNT": "too many residual evaluations",
 }
 
 
-def _reason_name(code: int) -> str:
-    for name, value in vars(PETSc.SNES.ConvergedReason).items():
+# Why the linear solver failed, when Newton stops with DIVERGED_LINEAR_SOLVE (KSP reasons).
+_LINEAR_REASONS = {
+    "DIVERGED_MAX_IT": "the Krylov solver reached its maximum iterations (solver.petsc "
+                       "ksp_max_it)",
+    "DIVERGED_PCSETUP_FAILED": "the preconditioner failed (zero pivot: singular Jacobian?)",
+    "DIVERGED_NANORINF": "NaN or Inf in the linear solve",
+    "DIVERGED_DTOL": "the Krylov residual diverged",
+    "DIVERGED_BREAKDOWN": "the Krylov method broke down",
+}
+
+
+def _reason_name(code: int, reasons=PETSc.SNES.ConvergedReason) -> str:
+    for name, value in vars(reasons).items():
         if not name.startswith("_") and value == code and name != "ITERATING":
             return name.removeprefix("CONVERGED_").removeprefix("REASON_")
     return str(code)
@@ -219,12 +229,18 @@ class NonlinearProblem:
         self.newton_time += PETSc.Log.getTime() - t0
         reason = self.snes.getConvergedReason()
         name = _reason_name(reason)
+        message = _REASONS.get(name, name.lower().replace("_", " "))
+        if name == "DIVERGED_LINEAR_SOLVE":
+            ksp = self.snes.getKSP()
+            why = _reason_name(ksp.getConvergedReason(), PETSc.KSP.ConvergedReason)
+            message = (f"linear solve failed: {_LINEAR_REASONS.get(why, why)} after "
+                       f"{ksp.getIterationNumber()} Krylov iterations")
         history, _ = self.snes.getConvergenceHistory()
         self._to_u(self.x)
         report = SolveReport(
             converged=reason > 0,
             reason=name,
-            message=_REASONS.get(name, name.lower().replace("_", " ")),
+            message=message,
             iterations=self.snes.getIterationNumber(),
             residual_norms=tuple(float(r) for r in np.atleast_1d(history)),
         )

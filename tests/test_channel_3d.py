@@ -105,6 +105,17 @@ def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
     assert worst[1] < 40 and growth < 0.5, (worst, dofs)
 
 
+def test_a_krylov_failure_says_why():
+    from fsi.continuation import ContinuationError
+
+    scene = scenes.apply_overrides(scenes.load(DEMO), {
+        **COARSE, "load.external_pressure": 8e3, "solver.linear_solver": "iterative",
+        "solver.petsc": {"ksp_max_it": 2}, "solver.max_retries": 0})
+    with pytest.raises(ContinuationError, match="Krylov solver reached its maximum iterations "
+                                                r"\(solver.petsc ksp_max_it\) after 2 Krylov"):
+        solve_scene(build(scene))
+
+
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
 def test_one_and_two_ranks_agree(shared_tmp):
     results = {}
