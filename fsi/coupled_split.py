@@ -144,8 +144,8 @@ def _swap_matrix(part: _Partition, start: int, comm) -> PETSc.Mat:
     v, u = part.swapped[:, 0], part.swapped[:, 1]
     target[v], target[u] = u, v
     P = PETSc.Mat().createAIJ(((n, None), (n, None)), nnz=(1, 0), comm=comm)
-    rows = np.arange(start, start + n + 1, dtype=PETSc.IntType) - start
-    P.setValuesCSR(rows, (target + start).astype(PETSc.IntType), np.ones(n))
+    P.setValuesCSR(np.arange(n + 1, dtype=PETSc.IntType), (target + start).astype(PETSc.IntType),
+                   np.ones(n))
     P.assemble()
     return P
 
@@ -158,8 +158,6 @@ class SwappedRowsPC:
         self.comm = comm
         start = W.dofmap.index_map.local_range[0]
         self.P = _swap_matrix(part, start, comm)
-        self.part = part
-        self.start = start
         self.prefix = prefix
         dim = W.mesh.geometry.dim
         self.splits = {"wall": _is(part.wall, start, comm),
