@@ -40,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 from petsc4py import PETSc
 
-from fsi.linear import DIRECT_ONLY, rigid_body_modes
+from fsi.linear import rigid_body_modes, set_options
 from geometry import Marker
 
 OUTER_OPTIONS = {
@@ -120,14 +120,11 @@ class _Partition:
         self.pressure = all_of("pressure")
         self.fluid = np.union1d(self.velocity, self.pressure)
         self.owned = owned
-        # Coordinates and component of each mesh dof, for its rigid-body modes.
-        V, parent = W.sub(parts["displacement"]).collapse()
-        bs = V.dofmap.index_map_bs
+        # The mesh dofs as unrolled dofs of the collapsed displacement space (rigid-body modes).
+        self.displacement, parent = W.sub(parts["displacement"]).collapse()
         where = np.full(n_local, -1)
         where[np.asarray(parent)] = np.arange(len(parent))
-        j = where[self.mesh]
-        self.mesh_coords = V.tabulate_dof_coordinates()[j // bs, : W.mesh.geometry.dim]
-        self.mesh_components = j % bs
+        self.mesh_in_displacement = where[self.mesh]
 
 
 def _is(local: np.ndarray, start: int, comm, block: int = 1) -> PETSc.IS:
@@ -164,7 +161,7 @@ class SwappedRowsPC:
                        "mesh": _is(part.mesh, start, comm, dim),
                        "fluid": _is(part.fluid, start, comm)}
         # For a user who puts the mesh block on GAMG (BoomerAMG ignores them).
-        self.mesh_modes = rigid_body_modes(part.mesh_coords, part.mesh_components, comm)
+        self.mesh_modes = rigid_body_modes(part.displacement, part.mesh_in_displacement, comm)
         self.splits["mesh"].compose("nearnullspace", self.mesh_modes)
         # The fluid split's own numbering (its rows in the order of part.fluid).
         offset = comm.exscan(len(part.fluid)) or 0
@@ -191,9 +188,8 @@ class SwappedRowsPC:
             fluid.setType("fieldsplit")
             fluid.setFieldSplitIS(*self.fluid_splits.items())
             fluid.setFromOptions()
-        else:
+        else:  # the split sees B's new state and rebuilds its blocks
             self.P.matMult(A, result=self.B)
-            self.inner.setOperators(self.B, self.B)
         self.inner.setUp()
 
     def apply(self, pc, x, y):
@@ -207,17 +203,12 @@ def use_iterative(problem, disc, user_options=()) -> None:
     values."""
     W = disc.state.function_space
     prefix = problem.snes.getOptionsPrefix()
-    opts = PETSc.Options()
-    for key in DIRECT_ONLY:
-        opts.delValue(f"{prefix}{key}")
-    wanted = {**OUTER_OPTIONS, **{SPLIT_PREFIX + k: v for k, v in SPLIT_OPTIONS.items()}}
-    for key, value in wanted.items():
-        if key not in user_options:
-            opts[f"{prefix}{key}"] = value
+    split = {SPLIT_PREFIX + key: value for key, value in SPLIT_OPTIONS.items()}
+    set_options(problem, {**OUTER_OPTIONS, **split}, user_options)
     if "pc_type" in user_options:  # the user's own preconditioner, on the FGMRES above
         problem.snes.setFromOptions()
         return
-    opts[f"{prefix}pc_type"] = "python"  # so that setFromOptions keeps the context below
+    PETSc.Options()[f"{prefix}pc_type"] = "python"  # so that setFromOptions keeps the context
     context = SwappedRowsPC(_Partition(W, disc.mesh, disc.parts, disc.bcs), W,
                             prefix + SPLIT_PREFIX)
     ksp = problem.snes.getKSP()

@@ -24,6 +24,8 @@ import numpy as np
 from dolfinx import fem
 from petsc4py import PETSc
 
+from fsi.snes import DIRECT_ONLY
+
 ITERATIVE_OPTIONS = {
     "ksp_type": "fgmres",
     "ksp_rtol": 1e-10,
@@ -43,13 +45,14 @@ ITERATIVE_OPTIONS = {
     "fieldsplit_p_ksp_type": "preonly",
     "fieldsplit_p_pc_type": "jacobi",
 }
-# Options of the direct default that an iterative solve must not inherit.
-DIRECT_ONLY = ("pc_factor_mat_solver_type", "mat_mumps_icntl_14")
 
 
-def rigid_body_modes(coords: np.ndarray, components: np.ndarray, comm) -> PETSc.NullSpace:
-    """The rigid-body displacements at the given dofs (coordinates, component of each), as
-    orthonormal vectors in the same (local) order: 3 modes in 2D, 6 in 3D."""
+def rigid_body_modes(V: fem.FunctionSpace, dofs: np.ndarray, comm) -> PETSc.NullSpace:
+    """The rigid-body displacements at the given unrolled dofs of the (collapsed) vector space
+    V, as orthonormal vectors in the same (local) order: 3 modes in 2D, 6 in 3D."""
+    bs = V.dofmap.index_map_bs
+    coords = V.tabulate_dof_coordinates()[dofs // bs, : V.mesh.geometry.dim]
+    components = dofs % bs  # a node's components are consecutive unrolled dofs
     dim = coords.shape[1]
     x, c = coords, components
     modes = [(c == i).astype(float) for i in range(dim)]  # translations
@@ -65,6 +68,18 @@ def rigid_body_modes(coords: np.ndarray, components: np.ndarray, comm) -> PETSc.
         v.normalize()
         vecs.append(v)
     return PETSc.NullSpace().create(vectors=vecs, comm=comm)
+
+
+def set_options(problem, options: dict, user_options=()) -> None:
+    """Put `options` into `problem`'s PETSc options in place of the direct solver's; a key the
+    user set (user_options, the scene's solver.petsc) keeps the user's value."""
+    opts = PETSc.Options()
+    prefix = problem.snes.getOptionsPrefix()
+    for key in DIRECT_ONLY:
+        opts.delValue(f"{prefix}{key}")
+    for key, value in options.items():
+        if key not in user_options:
+            opts[f"{prefix}{key}"] = value
 
 
 def use_iterative(problem, disc, user_options=()) -> None:
@@ -84,24 +99,15 @@ def use_iterative(problem, disc, user_options=()) -> None:
         fields[name] = PETSc.IS().createGeneral(
             (parent[keep][order] + start).astype(PETSc.IntType), comm=comm)
         if name == "u":
-            bs = V.dofmap.index_map_bs
-            j = np.flatnonzero(keep)[order]  # unrolled dofs of V: node j // bs, component j % bs
-            coords = V.tabulate_dof_coordinates()[j // bs, : W.mesh.geometry.dim]
-            nullspace = rigid_body_modes(coords, j % bs, comm)
+            nullspace = rigid_body_modes(V, np.flatnonzero(keep)[order], comm)
     # PCFIELDSPLIT attaches a near-nullspace composed on a field's IS to that block.
     # A node's components are consecutive in the block (dolfinx keeps them together), so the
     # block is made of 3x3 (2x2) node blocks: GAMG aggregates nodes, not single components.
     fields["u"].setBlockSize(W.mesh.geometry.dim)
     fields["u"].compose("nearnullspace", nullspace)
     problem._iterative_keep = (fields, nullspace)  # alive as long as the solver
+    set_options(problem, ITERATIVE_OPTIONS, user_options)
     ksp = problem.snes.getKSP()
-    opts = PETSc.Options()
-    prefix = problem.snes.getOptionsPrefix()
-    for key in DIRECT_ONLY:
-        opts.delValue(f"{prefix}{key}")
-    for key, value in ITERATIVE_OPTIONS.items():
-        if key not in user_options:
-            opts[f"{prefix}{key}"] = value
     pc = ksp.getPC()
     pc.setType("fieldsplit")
     pc.setFieldSplitIS(*fields.items())

@@ -29,6 +29,8 @@ DEFAULT_OPTIONS = {
     "mat_mumps_icntl_14": 100,  # workspace margin: ALE Jacobians fill in more than estimated
     "snes_stol": 0.0,
 }
+# The default's keys that only a MUMPS factorisation uses (an iterative solve drops them).
+DIRECT_ONLY = ("pc_factor_mat_solver_type", "mat_mumps_icntl_14")
 
 # Why SNES stopped, in words a user can act on.
 _REASONS = {
@@ -150,7 +152,7 @@ class NonlinearProblem:
         if user.get("pc_type", "lu") not in ("lu", "cholesky"):
             # A user's own preconditioner does not inherit the default's MUMPS settings
             # (pc_type = ilu would otherwise ask MUMPS for an ILU and fail).
-            for key in ("pc_factor_mat_solver_type", "mat_mumps_icntl_14"):
+            for key in DIRECT_ONLY:
                 defaults.pop(key)
         self._options = {**defaults, **user}
         for key, value in self._options.items():

@@ -105,6 +105,20 @@ def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
     assert worst[1] < 40 and growth < 0.5, (worst, dofs)
 
 
+def test_scene_petsc_keys_reach_the_coupled_split():
+    """'rows_' keys of solver.petsc tune the split's blocks, a user's pc_type replaces it."""
+    iterative = {**COARSE, "load.external_pressure": 8e3, "solver.linear_solver": "iterative"}
+    solver = build(scenes.apply_overrides(scenes.load(DEMO), {
+        **iterative, "solver.petsc": {"rows_fieldsplit_mesh_pc_type": "gamg"}}))
+    solve_scene(solver)
+    split = solver.problem.snes.getKSP().getPC().getPythonContext().inner
+    wall, mesh, fluid = (k.getPC().getType() for k in split.getFieldSplitSubKSP())
+    assert (wall, mesh, fluid) == ("lu", "gamg", "fieldsplit")
+    own = build(scenes.apply_overrides(scenes.load(DEMO), {
+        **iterative, "solver.petsc": {"pc_type": "jacobi"}})).problem.snes.getKSP()
+    assert own.getPC().getType() == "jacobi" and own.getType() == "fgmres"
+
+
 def test_a_krylov_failure_says_why():
     from fsi.continuation import ContinuationError
 
