@@ -62,13 +62,16 @@ def measure(overrides: dict, repeats: int, scene_file: Path = SCENE, metric: str
     """One case, in this process: a warm-up solve, then `repeats` timed ones. metric
     'couette' adds the error against the exact simple shear (one more solve, untimed)."""
     from fsi import scene as scenes
-    from fsi.observables import observables
-    from fsi.run import build, solve_scene
+    from fsi.devices import device_for
+    from fsi.report.observables import observables
+    from fsi.solve import build, solve_scene
 
     scene = scenes.apply_overrides(scenes.load(scene_file), overrides)
     # Warm-up: the same forms on a tiny mesh load the compiled kernels into this process.
-    warm = {**overrides, "mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.refinement": 0,
+    tiny = {"mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.refinement": 0,
             "mesh.plane_cells": 3}
+    device = device_for(scene)
+    warm = {**overrides, **{k: v for k, v in tiny.items() if device.reads(k)}}
     t0 = time.perf_counter()
     solve_scene(build(scenes.apply_overrides(scene, warm)))
     first = time.perf_counter() - t0
@@ -94,7 +97,7 @@ def measure(overrides: dict, repeats: int, scene_file: Path = SCENE, metric: str
            for k in ("build_s", "solve_s", "wall_s", "assembly_s", "linear_s")}
     extra = {}
     if metric == "couette":
-        from fsi.scripts import load_script
+        from fsi.report.scripts import load_script
 
         errors = load_script(ROOT / "benchmarks" / "validate.py").couette_errors(scene)
         extra["error"] = max(errors["displacement_error"], errors["shear_error"])
@@ -109,7 +112,7 @@ def measure(overrides: dict, repeats: int, scene_file: Path = SCENE, metric: str
 def sweep_time(overrides: dict) -> dict:
     """A 20-value continuation sweep of pe from 0 to 16 kPa (after a warm-up solve)."""
     from fsi import scene as scenes
-    from fsi.run import build, solve_scene
+    from fsi.solve import build, solve_scene
 
     values = [16e3 * k / 19 for k in range(20)]
     sweep = {"sweep.parameter": "load.external_pressure", "sweep.values": values}
@@ -137,7 +140,7 @@ TUREK_FSI1 = ROOT / "demos" / "turek_fsi1.toml"
 
 
 def turek_family(repeats: int, meshes=None) -> dict:
-    from fsi.references import TUREK_HRON, TUREK_HRON_DEMO_MESH, TUREK_HRON_MESHES
+    from fsi.theory.references import TUREK_HRON, TUREK_HRON_DEMO_MESH, TUREK_HRON_MESHES
 
     reference = {k: value for k, (value, _) in TUREK_HRON["fsi1"].items()}
     rows = []
@@ -412,7 +415,7 @@ def _docs(result: dict, path: Path, plot: Path) -> None:
                   "exact solution on every mesh, so only the cost changes; cost exponent "
                   f"{cf['cost_exponent']:.2f}."]
     lines += ["", "![error against solve time, every family](performance/bench.png)"]
-    from fsi.scripts import replace_generated
+    from fsi.report.scripts import replace_generated
 
     replace_generated(path, "bench", "\n".join(lines))
 

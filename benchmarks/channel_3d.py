@@ -10,7 +10,7 @@ Water, the paper's 29 mm channel, flow rates up to 100 ml/h in both widths, with
 pressure (the flow's own pressure pushes the membrane out) and with 8 kPa (it is pushed in).
 Prints a table, writes channel_3d.json and channel_3d.png; with --docs the table replaces the
 generated part of that file. --coarse runs a smoke version (what the tests run). The
-deformable channels are solved with the iterative solver (fsi/coupled_split.py) unless
+deformable channels are solved with the iterative solver (fsi/solve/coupled_split.py) unless
 --linear-solver direct.
 """
 
@@ -57,7 +57,7 @@ def series(width: float, flows, mesh: str, out: Path, pe: float = 0.0,
            linear_solver: str = "iterative") -> dict:
     """Delta p against Q of the deformable and the rigid channel on the same mesh, chamber
     pressure pe on the membrane; the deformable one solved with linear_solver."""
-    from fsi import rigid_channel
+    from fsi.theory import rigid_channel
     from fsi.run import run
 
     rows = {}
@@ -112,7 +112,7 @@ def table(results: dict) -> str:
 
 def plot(results: dict, path: Path) -> None:
     """Delta p against Q (left), and against Mortensen's prediction per chamber pressure."""
-    from fsi.plots import finish, pyplot
+    from fsi.report.plots import finish, pyplot
 
     plt = pyplot()
     pressures = sorted({s["external_pressure_Pa"] for s in results["series"].values()})
@@ -163,7 +163,7 @@ def main(out: str = "results/channel_3d", docs: str | None = None,
 
 
 def _update_docs(path: Path, text: str, figure: Path) -> None:
-    from fsi.scripts import replace_generated
+    from fsi.report.scripts import replace_generated
 
     replace_generated(path, "channel-3d", text)
     target = path.parent / path.stem / figure.name

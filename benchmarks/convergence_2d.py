@@ -17,8 +17,8 @@ from pathlib import Path
 from mpi4py import MPI
 
 from fsi import scene as scenes
-from fsi.observables import observables
-from fsi.run import build, solve_scene
+from fsi.report.observables import observables
+from fsi.solve import build, solve_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -7,7 +7,7 @@ dofs, 1 against 2 MPI ranks, for the direct (MUMPS) and the iterative solver.
 
 Cases: the 3D membrane (demos/membrane_3d.toml, W = 3 mm, 10 kPa) refined in its plane, and
 the 3D channel (demos/channel_3d.toml), as it is (no chamber pressure) and with the membrane
-pushed in by 8 kPa, direct and iterative (fsi/coupled_split.py). Each case runs in its own
+pushed in by 8 kPa, direct and iterative (fsi/solve/coupled_split.py). Each case runs in its own
 `mpirun -n N` process after an untimed warm-up solve on a tiny mesh (so JIT compilation is not
 timed); peak memory is the sum over ranks of their maximum resident size. One timing per
 case: on these machines single timings vary by 20-30 %. Prints a table, writes
@@ -64,8 +64,8 @@ def measure(scene_file: Path, overrides: dict) -> dict:
     from mpi4py import MPI
 
     from fsi import scene as scenes
-    from fsi.observables import observables
-    from fsi.run import build, solve_scene
+    from fsi.report.observables import observables
+    from fsi.solve import build, solve_scene
 
     comm = MPI.COMM_WORLD
     scene = scenes.apply_overrides(scenes.load(scene_file), overrides)
@@ -170,7 +170,7 @@ def main(out: str = "results/scaling_3d", docs: str | None = None, quick: bool =
     result = {"cases": rows}
     (out_dir / "scaling_3d.json").write_text(json.dumps(result, indent=2) + "\n")
     if docs:
-        from fsi.scripts import replace_generated
+        from fsi.report.scripts import replace_generated
 
         replace_generated(Path(docs), "scaling", text)
     return result

@@ -221,7 +221,7 @@ def main(argv=None) -> int:
                                         r.quick if args.quick else r.overrides, "goal": r.goal,
                                         **r.result} for r in rows]}, indent=1))
     if args.docs:
-        from fsi.scripts import replace_generated
+        from fsi.report.scripts import replace_generated
 
         replace_generated(args.docs, "stress", text)
     return 0 if all(r.result["met"] for r in rows) else 1

@@ -65,9 +65,9 @@ def _scene(path: str, overrides: dict):
 
 def _max_deflection(scene) -> tuple[float, bool, str]:
     """Solve from rest; (max deflection m, converged, reason)."""
-    from fsi.continuation import ContinuationError
-    from fsi.observables import observables
-    from fsi.run import build, solve_scene
+    from fsi.solve.continuation import ContinuationError
+    from fsi.report.observables import observables
+    from fsi.solve import build, solve_scene
 
     solver = build(scene)
     try:
@@ -89,7 +89,7 @@ def couette_errors(scene) -> dict:
     from dolfinx import fem
 
     from forms.solid import incompressible_neo_hookean_cauchy
-    from fsi.run import build, solve_scene
+    from fsi.solve import build, solve_scene
     from geometry import Marker
 
     g, f = scene.geometry, scene.fluid
@@ -282,9 +282,9 @@ def _observed_rate(series: list[list[dict]]) -> str:
 
 # -- case 6: rigid rectangular channel (Mortensen) -----------------------------------------
 def rigid_case(out: Path, quick: bool) -> CaseResult:
-    from fsi.rigid_channel import mortensen_factor
-    from fsi.observables import observables
-    from fsi.run import build, solve_scene
+    from fsi.theory.rigid_channel import mortensen_factor
+    from fsi.report.observables import observables
+    from fsi.solve import build, solve_scene
 
     table = {1: 0.42173104, 2: 0.68604503, 5: 0.87395026, 10: 0.93697511, 15: 0.95798341,
              20: 0.96848756}
@@ -304,7 +304,7 @@ def rigid_case(out: Path, quick: bool) -> CaseResult:
 
 # -- case 7: nanoindentation -----------------------------------------------------------------
 def indentation_case(out: Path, quick: bool) -> CaseResult:
-    from fsi.indentation import oliver_pharr, read_curve, synthetic_curve, write_curve
+    from fsi.analysis.indentation import oliver_pharr, read_curve, synthetic_curve, write_curve
 
     checks = []
     for E, nu, noise in [(1.95e6, 0.5, 0.0), (1.95e6, 0.5, 2e-3), (0.8e6, 0.5, 2e-3),
@@ -365,7 +365,7 @@ LP_CELL = 2e-4  # m: the cell size along the walls (the membrane's gap is conver
 
 
 def _solved(scene):
-    from fsi.run import build, solve_scene
+    from fsi.solve import build, solve_scene
 
     solver = build(scene)
     solve_scene(solver)
@@ -375,7 +375,7 @@ def _solved(scene):
 def _arc_check() -> Check:
     """No flow: uniform pressure on a membrane of constant tension bends it into a circular
     arc of radius T/pe, whose sagitta is exact."""
-    from fsi.observables import observables
+    from fsi.report.observables import observables
 
     scene = _scene(LP1995, {"fluid.inlet_velocity": 0.0, "load.external_pressure": 1e4,
                             "geometry.Ld": 0.05})
@@ -392,9 +392,9 @@ def _arc_check() -> Check:
 def _wall_matching_gap(t_over_H: float, target_gap: float):
     """The finite-thickness incompressible wall of thickness t whose minimum gap is the
     membrane's: secant iterations on log E, each reached by continuation in E."""
-    from fsi.continuation import StepControl, natural
-    from fsi.observables import observables
-    from fsi.run import ParameterSystem
+    from fsi.solve.continuation import StepControl, natural
+    from fsi.report.observables import observables
+    from fsi.solve import ParameterSystem
 
     H = 0.01
     t = t_over_H * H
@@ -418,7 +418,7 @@ def _wall_matching_gap(t_over_H: float, target_gap: float):
 
 
 def luo_pedley_1995_case(out: Path, quick: bool) -> CaseResult:
-    from fsi.observables import mean_wall_tension, membrane_profile, observables
+    from fsi.report.observables import mean_wall_tension, membrane_profile, observables
 
     checks = [_arc_check()]
     if quick:
@@ -479,7 +479,7 @@ def luo_pedley_1995_case(out: Path, quick: bool) -> CaseResult:
 
 def _plot_wall_shapes(path: Path, curves, H) -> None:
     """Wall position y/H against x/H; curves are (X, deflection, label, matplotlib style)."""
-    from fsi.plots import finish, pyplot
+    from fsi.report.plots import finish, pyplot
 
     fig, ax = pyplot().subplots(figsize=(6.4, 3.6))
     for X, d, label, style in curves:
@@ -495,7 +495,7 @@ LP2007 = "demos/luo_pedley_2007.toml"
 def _timoshenko_check() -> Check:
     """No flow, a tiny uniform load: the clamped plane-strain Timoshenko beam's centre
     deflection q L^4/(384 E'I) + q L^2/(8 k G A) (E' = 4G for nu = 0.5, k = 5/6)."""
-    from fsi.observables import observables
+    from fsi.report.observables import observables
 
     q = 1.5e-4
     scene = _scene(LP2007, {"wall.model": "beam", "fluid.inlet_velocity": 0.0,
@@ -511,7 +511,7 @@ def _timoshenko_check() -> Check:
 
 
 def luo_pedley_2007_case(out: Path, quick: bool) -> CaseResult:
-    from fsi.observables import membrane_profile, observables
+    from fsi.report.observables import membrane_profile, observables
 
     checks = [_timoshenko_check()]
     if quick:
@@ -552,8 +552,8 @@ _TUREK_LABEL = {"displacement_A_x": "ux(A) (m)", "displacement_A_y": "uy(A) (m)"
 
 
 def _turek(case: str, mesh) -> tuple[dict, int]:
-    from fsi.observables import observables
-    from fsi.run import build, solve_scene
+    from fsi.report.observables import observables
+    from fsi.solve import build, solve_scene
 
     m, f, r = mesh
     solver = build(_scene(f"demos/turek_{case}.toml", {
@@ -565,7 +565,7 @@ def _turek(case: str, mesh) -> tuple[dict, int]:
 
 
 def turek_case(out: Path, quick: bool) -> CaseResult:
-    from fsi.references import TUREK_HRON, TUREK_HRON_DEMO_MESH, TUREK_HRON_MESHES
+    from fsi.theory.references import TUREK_HRON, TUREK_HRON_DEMO_MESH, TUREK_HRON_MESHES
 
     checks, lines = [], []
     for case in ("csm1",) if quick else ("csm1", "cfd1", "fsi1"):
@@ -648,7 +648,7 @@ def main(argv=None) -> int:
         for r in results:
             for fig in r.figures:
                 (figures / fig).write_bytes((args.out / fig).read_bytes())
-        from fsi.scripts import replace_generated
+        from fsi.report.scripts import replace_generated
 
         replace_generated(args.docs, "validation", text)
     return 0 if all(c.passed for r in results for c in r.checks) else 1

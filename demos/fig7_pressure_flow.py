@@ -15,7 +15,7 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from fsi import rigid_channel
+from fsi.theory import rigid_channel
 from fsi import scene as scenes
 from fsi.run import run
 
@@ -56,7 +56,7 @@ def main(out: str = "results/fig7", width: float = 3e-3, viscosity: float = 1e-3
 
 
 def _plot(result: dict, path: Path) -> None:
-    from fsi.plots import finish, pyplot
+    from fsi.report.plots import finish, pyplot
 
     fig, ax = pyplot().subplots(figsize=(5.6, 4.0))
     for pe, pts in result["fsi"].items():

@@ -20,7 +20,7 @@ import os
 
 from IPython.display import Image, display
 
-from fsi.scripts import load_script, repository
+from fsi.report.scripts import load_script, repository
 
 ROOT = repository()
 COARSE = os.environ.get("FSI_COARSE") == "1"

@@ -25,9 +25,9 @@ import os
 import matplotlib.pyplot as plt
 
 from fsi import scene as scenes
-from fsi.plots import profile_axes, read_profile
+from fsi.report.plots import profile_axes, read_profile
 from fsi.run import run
-from fsi.scripts import repository
+from fsi.report.scripts import repository
 
 
 ROOT = repository()

@@ -70,13 +70,18 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.command == "scene-keys":
+        from fsi.devices import DEVICES
+
         for key, unit, default, doc in scenes.describe_keys():
             print(f"{key:28s} [{unit}] default {default!r}: {doc}")
+        for name, device in DEVICES.items():
+            keys = ", ".join(f"geometry.{k}" for k in device.geometry_keys) or "no geometry keys"
+            print(f"  geometry.device = {name!r}: {device.summary} (reads {keys})")
         return 0
     if args.command == "indent":
         return _indent(args)
     if args.command == "mesh":
-        from fsi.channel import export_mesh
+        from fsi.devices.export import export_mesh
 
         try:
             if not args.unit > 0:
@@ -95,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"fsi: error: '{args.folder}' is not a results folder (no summary.json)",
                   file=sys.stderr)
             return 2
-        from fsi.plots import plot_results
+        from fsi.report.plots import plot_results
 
         if MPI.COMM_WORLD.rank == 0:
             for path in plot_results(args.folder):
@@ -104,12 +109,13 @@ def main(argv: list[str] | None = None) -> int:
     _logging(args.quiet)
     log = logging.getLogger("fsi")
     try:
-        scene = scenes.load(args.scene, args.overrides)
+        from fsi.run import RunFailed, load_scene, run  # dolfinx imports: only when solving
+
+        scene = load_scene(args.scene, args.overrides)  # checked against its device too
     except scenes.SceneError as err:
         if MPI.COMM_WORLD.rank == 0:
             print(f"fsi: error: {err}", file=sys.stderr)
         return 2
-    from fsi.run import RunFailed, run  # dolfinx imports are slow: only when solving
 
     if args.resume and args.out and args.out != args.resume:
         print(f"fsi: error: --out '{args.out}' and --resume '{args.resume}' differ",
@@ -127,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
         if MPI.COMM_WORLD.rank == 0:
             print(f"fsi: error: {err} (results so far in {out})", file=sys.stderr)
         return 1
-    from fsi.observables import headline
+    from fsi.report.observables import headline
 
     log.info("%s; %d dofs, %d Newton iterations, %.2f s. Results in %s", headline(summary),
              summary["dofs"], summary["newton_iterations"], summary["wall_time_s"], out)
@@ -137,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
 def _indent(args) -> int:
     import json
 
-    from fsi.indentation import CurveError, oliver_pharr, read_curve
+    from fsi.analysis.indentation import CurveError, oliver_pharr, read_curve
 
     if not 0 < args.poisson <= 0.5:
         print(f"fsi: error: --poisson {args.poisson} must be in (0, 0.5]", file=sys.stderr)

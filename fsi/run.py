@@ -1,4 +1,5 @@
-"""A scene run: build what the scene needs, load it from rest, sweep, and write the results.
+"""A scene run, from file to results: build what the scene needs, load it from rest, sweep,
+and write the results.
 
 Every converged sweep value is written as soon as it is reached (its row in sweep.csv, its
 profile, summary.json), so a failure later in the sweep keeps what was computed.
@@ -6,271 +7,36 @@ profile, summary.json), so a failure later in the sweep keeps what was computed.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import logging
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from mpi4py import MPI
 
-from fsi import discretisation
-from fsi.channel import build_domain
-from fsi.continuation import (
-    ArclengthControl,
-    ContinuationError,
-    StepControl,
-    arclength,
-    natural,
-)
-from fsi.observables import headline, membrane_profile, observables
-from fsi.output import Results, scene_toml
-from fsi.plots import plot_results
-from fsi.parameters import Coefficients
-from fsi.physics import choose_physics, choose_scales
+from fsi.devices import device_for
+from fsi.report.observables import headline, membrane_profile, observables
+from fsi.report.output import Results, scene_toml
+from fsi.report.plots import plot_results
 from fsi.scene import CONTINUABLE, Scene, SceneError, apply_overrides, sweep_value
-from fsi.snes import NonlinearProblem, PETScError, SolveReport
+from fsi.scene import load as load_file
+from fsi.solve import build, solve_scene
+from fsi.solve.continuation import ContinuationError
+from fsi.solve.snes import PETScError
 
 log = logging.getLogger(__name__)
-
-_prefix_counter = iter(range(1_000_000))
 
 
 class RunFailed(RuntimeError):
     """The run stopped before the end; the summary on disk says how far it got."""
 
 
-class ParameterSystem:
-    """A NonlinearProblem seen by continuation as a function of one coefficient."""
-
-    def __init__(self, problem: NonlinearProblem, coefficients: Coefficients, key: str):
-        self.problem, self.coefficients, self.key = problem, coefficients, key
-        self.iterations = 0
-
-    def set_parameter(self, value: float) -> None:
-        self.coefficients.set(self.key, value)
-
-    def solve(self) -> SolveReport:
-        report = self.problem.solve()
-        self.iterations += report.iterations
-        return report
-
-    def get_state(self):
-        return self.problem.get_state()
-
-    def set_state(self, x) -> None:
-        self.problem.set_state(x)
-
-    def state_is_valid(self) -> bool:
-        """No inverted element in the current state (always true for a mesh that is fixed)."""
-        min_det = self.problem.min_jacobian
-        return min_det is None or min_det() > 0.0
-
-
-class ScaledParameterSystem(ParameterSystem):
-    """The sweep seen by arclength continuation: parameter s in [0, 1] maps to
-    start + s (end - start), so that the parameter and the (scaled) state weigh alike."""
-
-    def __init__(self, problem, coefficients, key, start: float, end: float):
-        super().__init__(problem, coefficients, key)
-        self.start, self.span = start, end - start
-        self.current_parameter = 0.0
-        self._r = problem.b.duplicate()
-        self._ksp = problem.snes.getKSP()
-
-    def value(self, s: float) -> float:
-        return self.start + s * self.span
-
-    def set_parameter(self, s: float) -> None:
-        self.current_parameter = s
-        super().set_parameter(self.value(s))
-
-    def residual(self):
-        return self.problem.assemble_residual(self._r)
-
-    def factor_jacobian(self) -> None:
-        A = self.problem.assemble_jacobian()
-        self._ksp.setOperators(A)
-
-    def jacobian_solve(self, rhs):
-        out = rhs.duplicate()
-        self._ksp.solve(rhs, out)
-        return out
-
-
-@dataclass
-class Solver:
-    """Everything built for a scene, ready to solve."""
-
-    scene: Scene
-    disc: discretisation.Discretisation
-    problem: NonlinearProblem
-    build_time: float
-    fallbacks: list = field(default_factory=list)  # mesh-motion laws switched during the run
-
-    @property
-    def dofs(self) -> int:
-        im = self.disc.state.function_space.dofmap.index_map
-        return im.size_global * self.disc.state.function_space.dofmap.index_map_bs
-
-
-def build(scene: Scene, comm: MPI.Comm = MPI.COMM_WORLD, physics=None) -> Solver:
-    """Build the discretisation and solver; `physics` overrides the scene's own choice (so
-    tests can compare a skipped path with the full one)."""
-    t0 = time.perf_counter()
-    physics = physics or choose_physics(scene)
-    scales = choose_scales(scene, physics)
-    domain = build_domain(scene, scales, comm)
-    coefficients = Coefficients(domain.mesh.mesh, scene, scales)
-    disc = discretisation.build(domain, coefficients, physics, scales, scene)
-    return Solver(scene, disc, _problem(disc, scene), time.perf_counter() - t0)
-
-
-def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProblem:
-    s = scene.solver
-    if s.linear_solver == "iterative" and disc.iterative is None:
-        raise SceneError(f"scene key 'solver.linear_solver' = {s.linear_solver!r} is for "
-                         "deformable solid walls (alone, or coupled to a flow); this scene "
-                         "has none")
-    problem = NonlinearProblem(
-        disc.residual, disc.state, disc.bcs,
-        petsc_options_prefix=f"fsi{next(_prefix_counter)}_",
-        petsc_options=s.petsc,
-        min_jacobian=disc.min_jacobian_fn(),
-    )
-    if s.linear_solver == "iterative":
-        disc.iterative(problem, disc, s.petsc)
-    problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
-    return problem
-
-
-# When continuation fails with one mesh-motion law, the next one in this order is tried from
-# the last converged state (stiffer against the cell inversion that stops the softer ones).
-STIFFER_MESH_LAW = {"laplace": "elastic", "elastic": "hyperelastic"}
-# Step halvings a law gets before the stiffer one takes over (the stiffest gets max_retries):
-# a law that needs more is spending Newton iterations on a mesh it can barely keep valid.
-RETRIES_BEFORE_FALLBACK = 3
-HEALTHY_JACOBIAN = 0.25
-
-
-def switch_mesh_law(solver: Solver, law: str) -> None:
-    """Rebuild the forms with another mesh-motion law on the same mesh, keeping the state."""
-    t0 = time.perf_counter()
-    old = solver.disc
-    scene = apply_overrides(solver.scene, {"solver.mesh_motion": law})
-    disc = discretisation.build(old.domain, old.coefficients, old.physics, old.scales, scene)
-    disc.state.x.array[:] = old.state.x.array  # same mesh and spaces: the same dof layout
-    problem = _problem(disc, scene)
-    problem.assembly_time = solver.problem.assembly_time
-    solver.problem.destroy()
-    solver.scene, solver.disc, solver.problem = scene, disc, problem
-    solver.build_time += time.perf_counter() - t0
-
-
-def _continue(solver: Solver, system: "ParameterSystem", start: float, targets: list[float],
-              control: StepControl, on_step=None) -> list[SolveReport]:
-    """Natural continuation of `system` through `targets`; if it fails in a moving mesh and
-    a stiffer mesh-motion law exists, go on with that law.
-
-    The stiffer law starts from the last converged state whose mesh was still healthy (min
-    det F >= HEALTHY_JACOBIAN): a mesh the failing law has nearly folded is a poor start.
-    """
-    reached: list[SolveReport] = []
-    healthy = (start, system.get_state())
-
-    def step(value, report, is_target):
-        nonlocal healthy
-        if is_target:
-            reached.append(report)
-        min_det = solver.problem.min_jacobian
-        if min_det is not None and min_det() >= HEALTHY_JACOBIAN:
-            healthy[1].destroy()
-            healthy = (value, system.get_state())
-        if on_step is not None:
-            on_step(value, report, is_target)
-
-    name = "load factor" if system.key == "ramp" else system.key
-    moving = solver.disc.physics.fluid and solver.disc.physics.solid
-    while True:
-        law = STIFFER_MESH_LAW.get(solver.scene.solver.mesh_motion) if moving else None
-        attempt = control if law is None else dataclasses.replace(
-            control, max_retries=min(control.max_retries, RETRIES_BEFORE_FALLBACK))
-        try:
-            natural(system, start, targets[len(reached):], attempt, step, name=name)
-            return reached
-        except ContinuationError as err:
-            if law is None:
-                raise
-            start = healthy[0]
-            log.warning("mesh motion '%s' failed (%s) at %s = %.6g; continuing with '%s' from "
-                        "%.6g", solver.scene.solver.mesh_motion, err.report.message, name,
-                        err.last_value, law, start)
-            solver.fallbacks.append({"parameter": name, "value": err.last_value,
-                                     "restart": start, "from": solver.scene.solver.mesh_motion,
-                                     "to": law, "reason": err.report.message})
-            system.set_state(healthy[1])
-            system.set_parameter(start)
-            switch_mesh_law(solver, law)
-            system.problem = solver.problem
-
-
-def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None,
-                report_first: bool = True) -> None:
-    """Load from rest to the scene (or to the first of `values`, default the sweep's), then
-    sweep through the rest of them.
-
-    on_value(value, report, newton_iterations) is called at the scene and at every sweep
-    value (at every step for arclength); value is None for a single solve. With
-    report_first=False the first value is solved but not reported (a resumed sweep).
-    """
-    scene, c = solver.scene, solver.disc.coefficients
-    sw = scene.sweep
-    values = list(sw.values) if values is None else list(values)
-    control = StepControl(initial_fraction=1.0 / scene.solver.load_steps,
-                          max_retries=scene.solver.max_retries)
-    if sw.parameter:
-        c.set(sw.parameter, values[0])
-    c.set("ramp", 0.0)
-    solver.disc.set_rest()  # no load, no flow, no deformation, pi = 0
-    ramp = ParameterSystem(solver.problem, c, "ramp")
-    reports = _continue(solver, ramp, 0.0, [1.0], control)
-    if on_value and report_first:
-        on_value(values[0] if sw.parameter else None, reports[-1], ramp.iterations)
-    if sw.parameter and len(values) > 1:
-        if sw.method == "arclength":
-            _arclength_sweep(solver, on_value, values[0], values[-1])
-            return
-        system = ParameterSystem(solver.problem, c, sw.parameter)
-
-        def at_target(value, report, is_target):
-            if is_target and on_value:
-                on_value(value, report, system.iterations)
-                system.iterations = 0
-
-        sweep_control = StepControl(initial_fraction=1.0, max_retries=scene.solver.max_retries)
-        _continue(solver, system, values[0], values[1:], sweep_control, at_target)
-
-
-def _arclength_sweep(solver: Solver, on_value, start: float, end: float) -> None:
-    """From start to end along the solution branch, through folds; every step is recorded,
-    and the end value is solved exactly."""
-    sw = solver.scene.sweep
-    system = ScaledParameterSystem(solver.problem, solver.disc.coefficients, sw.parameter,
-                                   start, end)
-    control = ArclengthControl(step=0.1, max_step=0.25, min_step=1e-4,
-                               tol=solver.scene.solver.atol * 10)
-
-    def step(s, its):
-        if s < 1.0 and on_value:
-            on_value(system.value(s), None, its)
-
-    arclength(system, 0.0, stop=lambda s, k: s >= 1.0, control=control, on_step=step,
-              name=sw.parameter)
-    natural(ParameterSystem(solver.problem, solver.disc.coefficients, sw.parameter),
-            system.value(system.current_parameter), [end],
-            StepControl(initial_fraction=1.0),
-            on_step=lambda v, r, t: on_value and t and on_value(v, r, r.iterations))
+def load_scene(path: str | Path, overrides: list[str] = ()) -> Scene:
+    """The scene file with its overrides, checked against its device: everything a run needs
+    to refuse bad input (SceneError, one line) before it builds or writes anything."""
+    scene = load_file(path, overrides)
+    device_for(scene)
+    return scene
 
 
 def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
@@ -282,6 +48,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     solves each from rest.
     """
     t_start = time.perf_counter()
+    device_for(scene)  # a scene its device cannot run is refused before anything is written
     sw = scene.sweep
     rows = completed_rows(scene, Path(out_dir)) if resume else []
     if resume and _finished(Path(out_dir)):
@@ -380,7 +147,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     final = summary(converged=True)
     results.write_json("summary.json", final)
     if render:
-        from fsi.render import render as render_pictures  # pyvista only when asked for
+        from fsi.report.render import render as render_pictures  # pyvista only when asked for
 
         render_pictures(solvers[-1].disc, results.dir)
         comm.barrier()
@@ -389,12 +156,11 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
 
 def completed_rows(scene: Scene, out_dir: Path) -> list[dict]:
     """The sweep values an interrupted run of this scene finished (read from sweep.csv)."""
-    from fsi.plots import read_rows
-    from fsi.scene import SceneError, load
+    from fsi.report.plots import read_rows
 
     if not (out_dir / "scene.toml").exists():
         raise SceneError(f"--resume '{out_dir}': no run to resume there (no scene.toml)")
-    if load(out_dir / "scene.toml") != scene:
+    if load_file(out_dir / "scene.toml") != scene:
         raise SceneError(f"--resume '{out_dir}': the scene differs from the one run there")
     if not scene.sweep.parameter or not (out_dir / "sweep.csv").exists():
         return []

@@ -5,7 +5,7 @@ import json
 import pytest
 from mpi4py import MPI
 
-from fsi.scripts import load_script
+from fsi.report.scripts import load_script
 
 from conftest import ROOT
 
@@ -56,7 +56,7 @@ def test_scaling_smoke(tmp_path):
 
 
 def test_generated_block_is_replaced_or_refused(tmp_path):
-    from fsi.scripts import replace_generated
+    from fsi.report.scripts import replace_generated
 
     doc = tmp_path / "report.md"
     doc.write_text("head\n<!-- x:begin -->\nold\n<!-- x:end -->\ntail\n")

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from fsi import rigid_channel
+from fsi.theory import rigid_channel
 from fsi import scene as scenes
-from fsi.observables import membrane_profile, observables
-from fsi.run import build, solve_scene
-from fsi.scripts import load_script
+from fsi.report.observables import membrane_profile, observables
+from fsi.solve import build, solve_scene
+from fsi.report.scripts import load_script
 
 from conftest import ROOT, env_for_subprocess
 
@@ -82,7 +82,7 @@ def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
 
 
 def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
-    """The swapped-rows field split (fsi/coupled_split.py) on the coupled channel with the
+    """The swapped-rows field split (fsi/solve/coupled_split.py) on the coupled channel with the
     membrane pushed in: MUMPS's state, and Krylov iterations per Newton step that grow far
     slower than the mesh (measured: max 12 then 18 from 2.1k to 7.2k dofs, dofs^0.34)."""
     pushed = {"load.external_pressure": 8e3}
@@ -120,7 +120,7 @@ def test_scene_petsc_keys_reach_the_coupled_split():
 
 
 def test_a_krylov_failure_says_why():
-    from fsi.continuation import ContinuationError
+    from fsi.solve.continuation import ContinuationError
 
     scene = scenes.apply_overrides(scenes.load(DEMO), {
         **COARSE, "load.external_pressure": 8e3, "solver.linear_solver": "iterative",

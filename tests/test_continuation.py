@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 from petsc4py import PETSc
 
-from fsi.continuation import (
+from fsi.solve.continuation import (
     ArclengthControl,
     ContinuationError,
     StepControl,
     arclength,
     natural,
 )
-from fsi.snes import SolveReport
+from fsi.solve.snes import SolveReport
 
 
 class Fold:

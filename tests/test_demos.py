@@ -2,7 +2,7 @@
 
 import pytest
 
-from fsi.scripts import load_script
+from fsi.report.scripts import load_script
 
 from conftest import ROOT
 

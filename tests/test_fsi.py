@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from fsi.physics import Physics
-from fsi.observables import observables
-from fsi.run import build, solve_scene
+from fsi.scene.physics import Physics
+from fsi.report.observables import observables
+from fsi.solve import build, solve_scene
 
 from conftest import ROOT, coarse, env_for_subprocess
 
@@ -44,7 +44,7 @@ def test_coupled_conserves_mass_and_holds_the_wall():
     # No slip on the membrane: the kinematic rows dominate the shared interface rows.
     v = disc.part("velocity")
     from dolfinx import fem
-    from fsi.spaces import facets
+    from fsi.fem.conditions import facets
     from geometry import Marker
 
     dofs = fem.locate_dofs_topological(v.function_space, 1,
@@ -54,7 +54,7 @@ def test_coupled_conserves_mass_and_holds_the_wall():
 
 
 def test_iterative_solver_matches_mumps_on_the_paper_scene():
-    """The coupled field split (fsi/coupled_split.py) in 2D: MUMPS's state to Newton's
+    """The coupled field split (fsi/solve/coupled_split.py) in 2D: MUMPS's state to Newton's
     tolerance, with the wall pressed more than 0.3 H into the channel."""
     direct = observables(solve(coarse()).disc)
     iterative = observables(solve(coarse(**{"solver.linear_solver": "iterative"})).disc)

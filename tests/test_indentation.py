@@ -7,7 +7,13 @@ import pytest
 
 from fsi import cli
 from fsi import scene as scenes
-from fsi.indentation import CurveError, oliver_pharr, read_curve, synthetic_curve, write_curve
+from fsi.analysis.indentation import (
+    CurveError,
+    oliver_pharr,
+    read_curve,
+    synthetic_curve,
+    write_curve,
+)
 
 from conftest import ROOT
 

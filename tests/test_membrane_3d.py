@@ -8,8 +8,9 @@ import pytest
 from mpi4py import MPI
 
 from fsi import scene as scenes
-from fsi.observables import observables
-from fsi.run import build, solve_scene
+from fsi.report.observables import observables
+from fsi.run import load_scene
+from fsi.solve import build, solve_scene
 
 from conftest import ROOT, env_for_subprocess
 
@@ -61,7 +62,7 @@ def test_3d_one_and_two_ranks_agree(shared_tmp):
 
 def test_3d_device_refuses_flow():
     with pytest.raises(scenes.SceneError, match="fluid.inlet_velocity"):
-        scenes.load(DEMO, ["fluid.inlet_velocity=1e-3"])
+        load_scene(DEMO, ["fluid.inlet_velocity=1e-3"])
 
 
 def test_iterative_solver_matches_the_direct_one():

@@ -7,9 +7,9 @@ import pytest
 from mpi4py import MPI
 
 from fsi import scene as scenes
-from fsi.channel import export_mesh
-from fsi.observables import observables
-from fsi.run import build, solve_scene
+from fsi.devices.export import export_mesh
+from fsi.report.observables import observables
+from fsi.solve import build, solve_scene
 
 from conftest import coarse
 
@@ -87,7 +87,10 @@ def test_bad_groups_are_refused_by_name(shared_tmp, change, message):
 
 
 def test_mesh_file_key_needs_the_device(tmp_path):
+    from fsi.devices import device_for
+    from fsi.scene.model import mesh_file_from
+
     with pytest.raises(scenes.SceneError, match="geometry.mesh_file"):
-        scenes.from_dict({"geometry": {"mesh_file": "x.msh"}})
+        device_for(scenes.from_dict({"geometry": {"mesh_file": "x.msh"}}))
     with pytest.raises(scenes.SceneError, match="no such file"):
-        scenes.mesh_file_from(_rigid("missing.msh"), tmp_path)
+        mesh_file_from(_rigid("missing.msh"), tmp_path)

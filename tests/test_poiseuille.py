@@ -4,8 +4,8 @@ truncated (exact-offset) rigid sections."""
 import numpy as np
 import pytest
 
-from fsi.observables import observables
-from fsi.run import build, solve_scene
+from fsi.report.observables import observables
+from fsi.solve import build, solve_scene
 
 from conftest import coarse
 

@@ -3,9 +3,9 @@ its c = 1 limit."""
 
 import pytest
 
-from fsi import rigid_channel
-from fsi.observables import observables
-from fsi.run import build, solve_scene
+from fsi.theory import rigid_channel
+from fsi.report.observables import observables
+from fsi.solve import build, solve_scene
 
 from conftest import coarse
 

@@ -6,8 +6,9 @@ import math
 import pytest
 from mpi4py import MPI
 
-from fsi.observables import observables
-from fsi.run import build, run, solve_scene
+from fsi.report.observables import observables
+from fsi.run import run
+from fsi.solve import build, solve_scene
 
 from conftest import coarse
 
@@ -67,7 +68,7 @@ def test_mesh_weight_sets_the_interface_error():
     """The Couette layer is exact for P2 but for the mesh-motion rows' weight: the error in the
     middle of the layer scales with solver.mesh_weight. On 2 ranks too: the lid's non-zero
     velocity crosses the partition (its ghost values once made the residual wrong there)."""
-    from fsi.scripts import load_script
+    from fsi.report.scripts import load_script
 
     from conftest import ROOT
 

@@ -28,6 +28,15 @@ def test_override_parses_toml_values_and_bare_words():
     assert s.sweep.values == [0.0, 1e-3]
 
 
+def checked(data):
+    """A scene read from tables and checked against its device, as `fsi run` does."""
+    from fsi.devices import device_for
+
+    scene = scenes.from_dict(data)
+    device_for(scene)
+    return scene
+
+
 @pytest.mark.parametrize(
     "data, fragment",
     [
@@ -58,11 +67,14 @@ def test_override_parses_toml_values_and_bare_words():
         ({"geometry": {"device": "turek-hron", "H": 0.41}}, "'geometry.H' = 0.41"),
         ({"geometry": {"device": "mesh-file"}}, "'geometry.mesh_file' = ''"),
         ({"geometry": {"mesh_file": "x.msh"}}, "'geometry.mesh_file' = 'x.msh'"),
+        ({"geometry": {"device": "flume"}}, "'geometry.device' = 'flume'"),
+        ({"geometry": {"W": 1e-3}}, "'geometry.W' = 0.001"),
+        ({"geometry": {"device": "membrane-3d"}}, "'fluid.inlet_velocity' = 0.0066"),
     ],
 )
 def test_bad_scene_names_key_and_value(data, fragment):
     with pytest.raises(scenes.SceneError) as err:
-        scenes.from_dict(data)
+        checked(data)
     assert fragment in str(err.value)
     assert "\n" not in str(err.value)
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from fsi import scene as scenes
-from fsi.observables import membrane_profile, observables
-from fsi.run import build, solve_scene
+from fsi.report.observables import membrane_profile, observables
+from fsi.solve import build, solve_scene
 
 from conftest import ROOT
 
@@ -50,7 +50,7 @@ def test_wall_shear_lowers_the_tension_downstream():
 def test_beam_small_deflection_is_timoshenkos_clamped_beam():
     """No flow and a tiny uniform load (deflection 1 % of t): the centre deflection of a
     clamped plane-strain Timoshenko beam, the report's check (here on 1 and 2 ranks)."""
-    from fsi.scripts import load_script
+    from fsi.report.scripts import load_script
 
     check = load_script(ROOT / "benchmarks" / "validate.py")._timoshenko_check()
     assert check.passed, check.row()

@@ -8,9 +8,9 @@ import pytest
 from mpi4py import MPI
 
 from fsi import scene as scenes
-from fsi.observables import observables
-from fsi.references import TUREK_HRON
-from fsi.run import build, solve_scene
+from fsi.report.observables import observables
+from fsi.theory.references import TUREK_HRON
+from fsi.solve import build, solve_scene
 
 from conftest import ROOT, env_for_subprocess
 
@@ -24,7 +24,7 @@ def solved(case: str, **overrides):
 
 @pytest.mark.parametrize("case", sorted(TUREK_HRON))
 def test_benchmark_within_published_tolerance(case):
-    from fsi.references import TUREK_HRON_DEMO_MESH
+    from fsi.theory.references import TUREK_HRON_DEMO_MESH
 
     m = scenes.load(ROOT / "demos" / f"turek_{case}.toml").mesh
     assert (m.membrane_cells, m.fluid_cells, m.refinement) == TUREK_HRON_DEMO_MESH

@@ -3,8 +3,8 @@ and the step cut that keeps elements from inverting."""
 
 import pytest
 
-from fsi.observables import observables
-from fsi.run import build, solve_scene
+from fsi.report.observables import observables
+from fsi.solve import build, solve_scene
 
 from conftest import coarse
 

@@ -1,38 +1,14 @@
-"""Function spaces, measures and Dirichlet conditions shared by the discretisations."""
+"""Dirichlet conditions and boundary indicators on the tagged facets of a mesh, the same on
+every rank."""
 
 from __future__ import annotations
 
-import basix.ufl
 import numpy as np
-import ufl
 from dolfinx import fem, la
 from dolfinx.mesh import entities_to_geometry
 from mpi4py import MPI
 
-from fsi.rigid_channel import duct_profile
 from geometry import Marker, MeshResult
-
-VECTOR_DEGREE = 2  # Taylor-Hood P2/P1 for both (v, p) and (u, pi)
-
-
-def p2_vector(mesh):
-    return basix.ufl.element("Lagrange", mesh.basix_cell(), VECTOR_DEGREE,
-                             shape=(mesh.geometry.dim,))
-
-
-def p1(mesh):
-    return basix.ufl.element("Lagrange", mesh.basix_cell(), VECTOR_DEGREE - 1)
-
-
-def mixed_space(mesh, elements):
-    return fem.functionspace(mesh, basix.ufl.mixed_element(elements))
-
-
-def measures(result: MeshResult, quadrature_degree: int):
-    md = {"quadrature_degree": quadrature_degree}
-    dx = ufl.Measure("dx", domain=result.mesh, subdomain_data=result.cell_tags, metadata=md)
-    ds = ufl.Measure("ds", domain=result.mesh, subdomain_data=result.facet_tags, metadata=md)
-    return dx, ds
 
 
 def facets(result: MeshResult, *markers: Marker) -> np.ndarray:
@@ -96,63 +72,6 @@ def pin_dofs_off(W_sub, result: MeshResult, markers):
     off = np.flatnonzero(on_facets(V, result, markers).x.array == 0.0).astype(np.int32)
     return fem.dirichletbc(fem.Function(V), [np.asarray(to_W, dtype=np.int32)[off], off],
                            W_sub)
-
-
-def poiseuille(y):
-    """Plane Poiseuille flow of unit mean on y in [0, 1]."""
-    return 6.0 * y * (1.0 - y)
-
-
-def inlet_profile(W_sub, coefficients, result: MeshResult | None = None, shape=None,
-                  mirror: bool = False):
-    """The fully developed velocity v_x = U shape(x), U = `coefficients.inflow` (the mean
-    inlet velocity of a channel, the lid speed of a Couette cell; shape = 1 on the lid).
-    Without a shape: plane Poiseuille flow across the y-extent of `result`'s INLET facets,
-    in 3D rigid duct flow across their y- and z-extents (mirror: the facets are the half
-    y >= 0 of a duct symmetric about y = 0). Re-interpolated whenever a coefficient changes."""
-    V, _ = W_sub.collapse()
-    g = fem.Function(V)
-    dim = V.mesh.geometry.dim
-    scale = 1.0
-    if shape is None:
-        shape = _fully_developed(result, dim, mirror)
-        scale = 1.0 / _discrete_mean(g, shape, result)
-
-    def update():
-        U = coefficients.inflow_value() * scale
-        g.interpolate(lambda x: np.vstack([U * shape(x)] + [0.0 * x[0]] * (dim - 1)))
-
-    update()
-    coefficients.on_change(update)
-    return g
-
-
-def _discrete_mean(g: fem.Function, shape, result: MeshResult) -> float:
-    """The mean over the INLET facets of `shape` interpolated into g's space. The profile is
-    divided by it, so the discrete inflow is exactly U times the inlet's area: the duct's
-    series is not a polynomial, and its interpolant alone carries 4 % too little flux on a
-    coarse mesh (exactly 1 for plane Poiseuille flow, which P2 holds exactly)."""
-    dim = g.function_space.mesh.geometry.dim
-    g.interpolate(lambda x: np.vstack([shape(x)] + [0.0 * x[0]] * (dim - 1)))
-    ds = ufl.Measure("ds", domain=result.mesh, subdomain_data=result.facet_tags)
-    comm = result.mesh.comm
-    flux, area = (comm.allreduce(fem.assemble_scalar(fem.form(f * ds(Marker.INLET))),
-                                 op=MPI.SUM) for f in (g[0], fem.Constant(result.mesh, 1.0)))
-    return flux / area
-
-
-def _fully_developed(result: MeshResult, dim: int, mirror: bool):
-    """Unit-mean inflow across the INLET facets: plane Poiseuille (2D) or duct flow (3D)."""
-    y0, y1 = facet_extent(result, Marker.INLET, axis=1)
-    if not y1 > y0:
-        raise ValueError("the inlet facets span no height: no inflow profile across them")
-    if dim == 2:
-        return lambda x: poiseuille((x[1] - y0) / (y1 - y0))
-    z0, z1 = facet_extent(result, Marker.INLET, axis=2)
-    height = z1 - z0
-    centre, width = (0.0, 2 * y1) if mirror else ((y0 + y1) / 2, y1 - y0)
-    return lambda x: duct_profile((x[1] - centre) / height, (x[2] - z0) / height,
-                                  width / height)
 
 
 def facet_extent(result: MeshResult, marker: Marker, axis: int) -> tuple[float, float]:

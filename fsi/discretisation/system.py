@@ -10,9 +10,9 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from fsi.channel import ChannelDomain
-from fsi.parameters import Coefficients
-from fsi.physics import Physics, Scales
+from fsi.devices.base import Domain
+from fsi.discretisation.coefficients import Coefficients
+from fsi.scene.physics import Physics, Scales
 from geometry import MeshResult
 
 
@@ -20,7 +20,7 @@ from geometry import MeshResult
 class Discretisation:
     physics: Physics
     scales: Scales
-    domain: ChannelDomain
+    domain: Domain
     mesh: MeshResult  # the mesh the unknowns live on (the whole channel, or a part of it)
     state: fem.Function  # all unknowns, scaled
     residual: ufl.Form
@@ -35,9 +35,9 @@ class Discretisation:
     momentum: Optional[Callable] = None
     # Sets the parts of the rest state that are not zero (a membrane's tension), or None.
     rest: Optional[Callable[[fem.Function], None]] = None
-    # Switches a NonlinearProblem of this discretisation to its iterative linear solver:
-    # iterative(problem, disc, user_options); None where there is none.
-    iterative: Optional[Callable] = None
+    # Which iterative linear solver fits this system (fsi.solve.linear_solvers): 'coupled'
+    # (a solid wall coupled to a flow), 'solid' (a u-pi wall alone), None where there is none.
+    iterative: Optional[str] = None
 
     def set_rest(self) -> None:
         """The state at rest: no load, no flow, no deformation."""
@@ -86,17 +86,3 @@ class Discretisation:
         """min det F over all cells (vertices and centroid), or None for a rigid mesh."""
         mesh_map = self.mesh_map_fn()
         return None if mesh_map is None else (lambda: mesh_map()[0])
-
-
-def build(domain: ChannelDomain, coefficients: Coefficients, physics: Physics, scales: Scales,
-          scene) -> Discretisation:
-    """The discretisation for the physics the scene needs (see fsi.physics)."""
-    from fsi import coupled, single, thin_walls
-
-    if scene.wall.model in ("membrane", "beam"):
-        return thin_walls.build(domain, coefficients, physics, scales, scene)
-    if physics.fluid and physics.solid:
-        return coupled.build(domain, coefficients, physics, scales, scene)
-    if physics.solid:
-        return single.build_solid(domain, coefficients, physics, scales, scene)
-    return single.build_fluid(domain, coefficients, physics, scales, scene)

@@ -12,19 +12,13 @@ import ufl
 from dolfinx import fem
 
 from forms import loads
-from fsi import linear, walls
-from fsi.channel import restrict
-from fsi.coupled import fluid_rows
-from fsi.discretisation import Discretisation
-from fsi.spaces import (
-    boundary_condition,
-    inlet_profile,
-    measures,
-    mirror_conditions,
-    mixed_space,
-    p1,
-    p2_vector,
-)
+from fsi.discretisation import walls
+from fsi.discretisation.coupled import fluid_rows
+from fsi.discretisation.system import Discretisation
+from fsi.fem.conditions import boundary_condition, mirror_conditions
+from fsi.fem.inflow import inlet_profile
+from fsi.fem.spaces import measures, mixed_space, p1, p2_vector
+from fsi.fem.submesh import restrict
 from geometry import Marker
 
 
@@ -60,7 +54,7 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
         bcs=bcs, coefficients=c, parts=parts, displacement=u,
-        iterative=linear.use_iterative if mixed else None,
+        iterative="solid" if mixed else None,
     )
 
 

@@ -13,7 +13,7 @@ import numpy as np
 from dolfinx import fem, io
 from mpi4py import MPI
 
-from fsi.discretisation import Discretisation
+from fsi.discretisation.system import Discretisation
 
 
 def atomic_write(path: Path, text: str) -> None:

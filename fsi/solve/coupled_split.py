@@ -1,7 +1,7 @@
 """An iterative linear solver for the monolithic fluid-structure Newton system (2D and 3D).
 
-The monolithic rows share test functions across the interface (fsi/coupled.py): at a node of
-the wall the velocity's row holds the solid's equilibrium and the displacement's row its
+The monolithic rows share test functions across the interface (fsi/discretisation/coupled.py):
+at a node of the wall the velocity's row holds the solid's equilibrium and the displacement's row its
 kinematics v = 0. Split by unknowns, the velocity block is then empty in the solid and the
 displacement block holds only the (weighted-down) mesh motion there: no block preconditioner
 can work on that. So the preconditioner works on the same system with those two rows swapped
@@ -40,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 from petsc4py import PETSc
 
-from fsi.linear import rigid_body_modes, set_options
+from fsi.solve.solid_split import rigid_body_modes, set_options
 from geometry import Marker
 
 OUTER_OPTIONS = {

@@ -12,7 +12,7 @@ import ufl
 from dolfinx import fem, plot
 
 from forms.solid import incompressible_neo_hookean_cauchy, von_mises, von_mises_plane_strain
-from fsi.discretisation import Discretisation
+from fsi.discretisation.system import Discretisation
 from geometry import Marker
 
 

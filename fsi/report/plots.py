@@ -90,7 +90,7 @@ def _profiles(plt, folder: Path, curves, key: str) -> list[Path]:
     label, X, d = curves[-1]
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     profile_axes(ax, [curves[-1]])
-    from fsi.observables import max_deflection
+    from fsi.report.observables import max_deflection
 
     ax.set_title(f"membrane profile {label} (max deflection {max_deflection(X, d) * 1e6:.2f} µm)",
                  fontsize=9)

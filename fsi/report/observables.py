@@ -8,9 +8,9 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from fsi import forces
-from fsi.discretisation import Discretisation
-from fsi.spaces import facets
+from fsi.report import forces
+from fsi.discretisation.system import Discretisation
+from fsi.fem.conditions import facets
 from geometry import Marker
 
 

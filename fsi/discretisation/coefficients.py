@@ -13,9 +13,8 @@ import ufl
 from dolfinx import fem
 from petsc4py import PETSc
 
-from fsi.physics import Scales
-from fsi.rigid_channel import mortensen_factor
 from fsi.scene import Scene
+from fsi.scene.physics import Scales
 
 
 def shear_modulus(E: float, nu: float) -> float:
@@ -23,15 +22,15 @@ def shear_modulus(E: float, nu: float) -> float:
 
 
 class Coefficients:
-    def __init__(self, mesh, scene: Scene, scales: Scales):
+    def __init__(self, mesh, scene: Scene, scales: Scales, duct: float = 1.0):
         self.scales = scales
         c = lambda: fem.Constant(mesh, PETSc.ScalarType(0.0))  # noqa: E731
         self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
         self.p_under, self.gravity, self.rho_s, self.tension = c(), c(), c(), c()
         self.ramp.value = 1.0
-        # Rigid duct flow needs 1/c(W/H) times plane Poiseuille flow's pressure gradient.
-        g = scene.geometry
-        self.duct = (1.0 / mortensen_factor(g.W / g.H) if g.device == "channel-3d" else 1.0)
+        # The rigid channel's pressure gradient over plane Poiseuille flow's (the device's:
+        # 1/c(W/H) in a duct).
+        self.duct = duct
         self.nu = scene.wall.poisson_ratio
         # 1/kappa (scaled) of a compressible wall; None keeps the incompressible form exact.
         self.compliance = c() if self.nu < 0.5 else None

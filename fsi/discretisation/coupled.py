@@ -14,23 +14,14 @@ u = 0 and v = 0 (otherwise those psi-rows would have no unknown of their own).
 
 from __future__ import annotations
 
-import numpy as np
 import ufl
 from dolfinx import fem
 
 from forms import fluid, loads, mesh_motion, solid
-from fsi import coupled_split, walls
-from fsi.discretisation import Discretisation
-from fsi.spaces import (
-    boundary_condition,
-    inlet_profile,
-    measures,
-    mirror_conditions,
-    mixed_space,
-    p1,
-    p2_vector,
-    pin_dofs_outside,
-)
+from fsi.discretisation import walls
+from fsi.discretisation.system import Discretisation
+from fsi.fem.conditions import pin_dofs_outside
+from fsi.fem.spaces import measures, mixed_space, p1, p2_vector
 from geometry import Marker
 
 # The mesh-motion rows share the interface dofs' phi-rows with the solid's kinematics v = 0.
@@ -67,20 +58,9 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     R += solid.steady_kinematics(v, phi, dxS)
     R += loads.follower_pressure(u, psi, c.pe_load, n, ds(Marker.TOP))
 
-    Wv, Wp, Wu = (W.sub(i) for i in range(3))
-    if domain.device == "couette":
-        bcs = couette_conditions(W, result, c, domain, scene)
-    else:
-        rigid = [Marker.WALL, Marker.OBSTACLE, Marker.CLAMP]
-        bcs = [
-            boundary_condition(Wv, result, [Marker.INLET],
-                               inlet_profile(Wv, c, result, mirror=domain.half_width)),
-            boundary_condition(Wv, result, rigid),
-            boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET] + rigid),
-        ]
-        if domain.half_width:
-            bcs += mirror_conditions([Wv, Wu], result)
-    bcs.append(pin_dofs_outside(Wp, result, inside=Marker.FLUID, outside=Marker.SOLID))
+    # The device's own conditions (inflow, no slip, held mesh; a Couette cell's lid ...).
+    bcs = domain.device.conditions(W, result, c, domain, scene)
+    bcs.append(pin_dofs_outside(W.sub(1), result, inside=Marker.FLUID, outside=Marker.SOLID))
     if mixed:
         bcs.append(pin_dofs_outside(W.sub(3), result, inside=Marker.SOLID,
                                     outside=Marker.FLUID))
@@ -90,49 +70,8 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
         bcs=bcs, coefficients=c, parts=parts, displacement=u, pressure_unit=p_unit,
-        momentum=momentum, iterative=coupled_split.use_iterative,
+        momentum=momentum, iterative="coupled",
     )
-
-
-def couette_conditions(W, result, c, domain, scene) -> list:
-    """Couette flow v_x = U y enters and leaves, the lid (y = 1) slides at U, the layer's base
-    is clamped. The fluid's end nodes slide horizontally (u_y = 0), so the layer's top corners
-    follow the layer; with layer_ends = 'simple-shear' the layer's ends are held at the exact
-    shear x = X + Gamma (Y + t), Gamma = eta U / G (scaled, H = 1), as an infinite layer's."""
-    Wv, Wu = W.sub(0), W.sub(2)
-    bcs = [
-        boundary_condition(Wv, result, [Marker.INLET, Marker.OUTLET, Marker.LID],
-                           inlet_profile(Wv, c, shape=lambda x: x[1])),
-        _pressure_level(W.sub(1), domain),
-        boundary_condition(Wv, result, [Marker.CLAMP]),
-        boundary_condition(Wu, result, [Marker.LID, Marker.CLAMP]),
-        boundary_condition(Wu.sub(1), result, [Marker.INLET, Marker.OUTLET]),
-    ]
-    if scene.geometry.layer_ends == "simple-shear":
-        V, _ = Wu.collapse()
-        held = fem.Function(V)
-        t = domain.dims.t
-
-        def update():
-            gamma = float(c.eta.value) * c.inflow_value() / float(c.G.value)
-            held.interpolate(lambda x: np.vstack([gamma * (x[1] + t), 0.0 * x[0]]))
-
-        update()
-        c.on_change(update)
-        bcs += [boundary_condition(Wu, result, [Marker.SIDE], held),
-                boundary_condition(Wv, result, [Marker.SIDE])]
-    return bcs
-
-
-def _pressure_level(Wp, domain):
-    """p = 0 at the lid's downstream corner (L, H). The Couette cell's fluid has velocity
-    conditions all round, and with the layer's ends held the incompressible layer is confined:
-    a uniform pressure in both (p = pi = const) would be a null vector of the Jacobian."""
-    V, _ = Wp.collapse()
-    L, H = domain.dims.L, domain.dims.H
-    dofs = fem.locate_dofs_geometrical((Wp, V),
-                                       lambda x: np.isclose(x[0], L) & np.isclose(x[1], H))
-    return fem.dirichletbc(fem.Function(V), dofs, Wp)
 
 
 def fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n, p_unit=1.0):

@@ -24,7 +24,7 @@ import numpy as np
 from dolfinx import fem
 from petsc4py import PETSc
 
-from fsi.snes import DIRECT_ONLY
+from fsi.solve.snes import DIRECT_ONLY
 
 ITERATIVE_OPTIONS = {
     "ksp_type": "fgmres",

@@ -1,6 +1,7 @@
 """What a scene needs solved, and the scales the solver works in - decided here, once.
 
-The solver works in scaled units: lengths by H (by the cylinder's diameter for Turek-Hron),
+The solver works in scaled units: lengths by the device's length scale (H, or the cylinder's
+diameter for Turek-Hron),
 stresses by the wall's shear modulus G (by T/H for a membrane wall, by the viscous stress
 eta U/H for a rigid channel), velocities by the largest inlet velocity of the
 run. Scaled Jacobians are well conditioned and the Newton tolerances mean the same in every
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from fsi.scene import Scene
+from fsi.scene.model import Scene
 
 # Below this Reynolds number (rho U0 H / eta) the convective term changes the deflection by
 # far less than the discretisation error; "auto" drops it.
@@ -50,16 +51,9 @@ def _run_values(scene: Scene, key: str) -> list[float]:
     return values
 
 
-# The Turek & Hron benchmark's length scale: the cylinder's diameter (Re = U D / nu = 20).
-TUREK_HRON_LENGTH = 0.1
-
-
-def characteristic_length(scene: Scene) -> float:
-    """The length of the Reynolds number and of the scaled units: H, or the benchmark's D."""
-    return TUREK_HRON_LENGTH if scene.geometry.device == "turek-hron" else scene.geometry.H
-
-
-def choose_physics(scene: Scene) -> Physics:
+def choose_physics(scene: Scene, length: float) -> Physics:
+    """What the scene needs solved; `length` is the device's length scale (its Reynolds
+    number's, fsi.devices)."""
     solid = scene.wall.model != "rigid"
     # A membrane or beam wall is a boundary of the fluid: the fluid is always solved.
     fluid = (max(_run_values(scene, "fluid.inlet_velocity")) > 0
@@ -69,7 +63,7 @@ def choose_physics(scene: Scene) -> Physics:
     mode = scene.fluid.convection
     if mode == "auto":
         reynolds = max(
-            rho * u * characteristic_length(scene) / eta
+            rho * u * length / eta
             for rho in _run_values(scene, "fluid.density")
             for u in _run_values(scene, "fluid.inlet_velocity")
             for eta in _run_values(scene, "fluid.viscosity")
@@ -80,8 +74,8 @@ def choose_physics(scene: Scene) -> Physics:
     return Physics(fluid=fluid, solid=solid, convection=convection, wall=scene.wall.model)
 
 
-def choose_scales(scene: Scene, physics: Physics) -> Scales:
-    H = characteristic_length(scene)
+def choose_scales(scene: Scene, physics: Physics, length: float) -> Scales:
+    H = length
     velocity = max(_run_values(scene, "fluid.inlet_velocity")) or 1.0
     if scene.wall.model == "membrane":
         stress = scene.wall.tension / H  # the pressure a unit curvature (1/H) holds

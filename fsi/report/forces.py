@@ -13,8 +13,8 @@ import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 
-from fsi.discretisation import Discretisation
-from fsi.spaces import on_facets
+from fsi.discretisation.system import Discretisation
+from fsi.fem.conditions import on_facets
 from geometry import Marker
 
 # Where the flow meets a body: the rigid obstacle and the wetted side of the wall.

@@ -14,7 +14,7 @@ from typing import Callable, Protocol
 
 from petsc4py import PETSc
 
-from fsi.snes import SolveError, SolveReport
+from fsi.solve.snes import SolveError, SolveReport
 
 log = logging.getLogger(__name__)
 

@@ -9,7 +9,8 @@ or the beam's cross-section rotation theta. On the wall v = 0 (steady, no slip).
       balance goes to T instead); u_y and T solve its balances; T = wall.tension upstream.
   beam: u and theta make its energy stationary under the fluid's load; clamped ends (u = 0,
       theta = 0); plane strain E' = E/(1 - nu^2), A = t, I = t^3/12, shear area 5/6 t.
-The mesh-motion rows on the wall are weighted down as in the coupled solid (fsi.coupled).
+The mesh-motion rows on the wall are weighted down as in the coupled solid
+(fsi.discretisation.coupled).
 """
 
 from __future__ import annotations
@@ -19,19 +20,12 @@ import ufl
 from dolfinx import fem
 
 from forms import beam, fluid, membrane
-from fsi.channel import restrict
-from fsi.coupled import fluid_rows, mesh_motion_rows
-from fsi.discretisation import Discretisation
-from fsi.spaces import (
-    boundary_condition,
-    inlet_profile,
-    measures,
-    mixed_space,
-    on_facets,
-    p1,
-    p2_vector,
-    pin_dofs_off,
-)
+from fsi.discretisation.coupled import fluid_rows, mesh_motion_rows
+from fsi.discretisation.system import Discretisation
+from fsi.fem.conditions import boundary_condition, on_facets, pin_dofs_off
+from fsi.fem.inflow import inlet_profile
+from fsi.fem.spaces import measures, mixed_space, p1, p2_vector
+from fsi.fem.submesh import restrict
 from geometry import Marker
 
 # Quadrature of the beam's shear energy: two Gauss points per (quadratic) boundary facet,
@@ -53,7 +47,7 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     dx, ds = measures(result, scene.solver.quadrature_degree)
     N = ufl.FacetNormal(msh)
 
-    p_unit = float(c.eta.value)  # as in fsi.coupled: p in units of the viscous stress
+    p_unit = float(c.eta.value)  # as in coupled.py: p in units of the viscous stress
     R, momentum = fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, N, p_unit)
     R += mesh_motion_rows(u, phi, msh, scene, domain, dx)
     f = membrane.load_from_fluid(fluid.cauchy_stress(v, p_unit * p, u, c.eta), c.pe_load, u, N)

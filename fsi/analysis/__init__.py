@@ -1,0 +1,1 @@
+"""Analyses of measurements that feed a scene (nanoindentation)."""

@@ -1,0 +1,28 @@
+"""Devices: one module each (its geometry builder, boundary roles, conditions, accepted keys and
+observables), registered in the table below by the name `geometry.device` gives."""
+
+from __future__ import annotations
+
+from fsi.devices import channel, channel_3d, couette, mesh_file, membrane_3d, turek_hron
+from fsi.devices.base import Device, Domain
+from fsi.scene import Scene, SceneError
+
+DEVICES: dict[str, Device] = {
+    module.DEVICE.name: module.DEVICE
+    for module in (channel, couette, membrane_3d, turek_hron, mesh_file, channel_3d)
+}
+
+
+def device_for(scene: Scene) -> Device:
+    """The scene's device, after checking that the scene asks it only for what it has (a
+    SceneError of one line naming the key and value otherwise)."""
+    name = scene.geometry.device
+    device = DEVICES.get(name)
+    if device is None:
+        raise SceneError(f"scene key 'geometry.device' = {name!r} must be one of "
+                         f"{', '.join(map(repr, DEVICES))}")
+    device.accept(scene)
+    return device
+
+
+__all__ = ["DEVICES", "Device", "Domain", "device_for"]

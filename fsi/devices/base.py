@@ -1,0 +1,135 @@
+"""What a device is: one module declares its geometry builder, boundary roles, Dirichlet
+conditions, the scene keys it accepts and its observables; `fsi.devices` maps
+`geometry.device` to it. Generic code asks the device, never its name."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+from fsi.fem.conditions import boundary_condition, mirror_conditions
+from fsi.fem.inflow import inlet_profile
+from fsi.scene import Geometry, Scene, SceneError
+from fsi.scene.physics import Physics, Scales, choose_physics, choose_scales
+from geometry import ChannelDims, Marker, MeshResult
+
+# Wall models with a meshed, deformable solid (or none); 'membrane' and 'beam' are walls of
+# no thickness on the fluid's boundary, which only the 2D channel has.
+SOLID_WALLS = ("neo-hookean", "saint-venant-kirchhoff", "rigid")
+# Keys every device reads: the mesh-motion weight scales with the wall's cell size,
+# geometry.t / mesh.membrane_cells halved mesh.refinement times (fsi.discretisation.coupled).
+COMMON_MESH_KEYS = ("membrane_cells", "refinement")
+
+
+@dataclass(frozen=True)
+class Domain:
+    """A device's meshed domain, in scaled units: what the discretisations and observables read."""
+
+    device: "Device"
+    dims: ChannelDims  # meshed dimensions, scaled by the length scale
+    mesh: MeshResult
+    removed_upstream: float = 0.0  # scaled length of rigid channel replaced by Poiseuille flow
+    removed_downstream: float = 0.0
+    probes: dict = field(default_factory=dict)  # name -> reference point (scaled) reported
+    half_width: bool = False  # only y >= 0 of a mirror-symmetric 3D duct is meshed
+    duct: float = 1.0  # rigid-duct pressure gradient over plane Poiseuille flow's, 1/c(W/H)
+
+    @property
+    def profile(self) -> bool:
+        """The wetted wall is a membrane whose deflection profile is reported."""
+        return self.device.profile
+
+
+def channel_conditions(W, result: MeshResult, coefficients, domain: Domain, scene) -> list:
+    """The coupled system's conditions in a channel: fully developed inflow, no slip on the
+    rigid walls, the obstacle and the clamp, the mesh held at the inlet, outlet and rigid
+    walls, mirror conditions on a symmetry plane. W's parts are (v, p, u, ...)."""
+    Wv, Wu = W.sub(0), W.sub(2)
+    rigid = [Marker.WALL, Marker.OBSTACLE, Marker.CLAMP]
+    bcs = [
+        boundary_condition(Wv, result, [Marker.INLET],
+                           inlet_profile(Wv, coefficients, result, mirror=domain.half_width)),
+        boundary_condition(Wv, result, rigid),
+        boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET] + rigid),
+    ]
+    if domain.half_width:
+        bcs += mirror_conditions([Wv, Wu], result)
+    return bcs
+
+
+@dataclass(frozen=True)
+class Device:
+    name: str  # geometry.device
+    summary: str  # one line: what it is (fsi scene-keys)
+    # build(scene, scales, comm) -> Domain: the gmsh builder of geometry/, scaled and tagged.
+    build: Callable[..., Domain]
+    geometry_keys: tuple[str, ...]  # the geometry.* keys it reads; others stay at their defaults
+    mesh_keys: tuple[str, ...]  # the mesh.* keys it reads (besides COMMON_MESH_KEYS)
+    roles: tuple[Marker, ...]  # the boundary roles (tags) its meshes carry
+    fluid: bool = True  # has a fluid (False: a solid alone, no flow allowed)
+    wall_models: tuple[str, ...] = SOLID_WALLS
+    profile: bool = True  # observables: the membrane's profile, max deflection and gap
+    # Dirichlet conditions of the coupled fluid-wall system (the pressures' pins are generic).
+    conditions: Callable[..., list] = channel_conditions
+    length: Optional[Callable[[Scene], float]] = None  # length scale; default geometry.H
+    check: Optional[Callable[[Scene], None]] = None  # the device's own rules
+    why_fixed: str = ""  # said when a geometry key it does not read is given
+
+    def length_scale(self, scene: Scene) -> float:
+        return scene.geometry.H if self.length is None else self.length(scene)
+
+    def physics(self, scene: Scene) -> Physics:
+        return choose_physics(scene, self.length_scale(scene))
+
+    def scales(self, scene: Scene, physics: Physics) -> Scales:
+        return choose_scales(scene, physics, self.length_scale(scene))
+
+    def reads(self, key: str) -> bool:
+        """Whether a geometry.* or mesh.* key means anything to this device (keys of the
+        other sections always do)."""
+        section, _, name = key.partition(".")
+        if section == "geometry":
+            return name == "device" or name in self.geometry_keys
+        if section == "mesh":
+            return name in COMMON_MESH_KEYS + self.mesh_keys
+        return True
+
+    def accept(self, scene: Scene) -> None:
+        """Raise SceneError (one line, naming the key and value) where the scene asks this
+        device for what it does not have or does not read."""
+        w = scene.wall
+        if w.model not in self.wall_models:
+            raise SceneError(f"scene key 'wall.model' = {w.model!r} is not for "
+                             f"geometry.device = {self.name!r} (it takes "
+                             f"{', '.join(map(repr, self.wall_models))})")
+        if not self.fluid and scene.has_flow:
+            raise SceneError(f"scene key 'fluid.inlet_velocity' = "
+                             f"{scene.fluid.inlet_velocity!r}: the {self.name} device has no "
+                             "fluid; set it to 0")
+        # Geometry keys it does not read are refused (a silent no-op otherwise). Mesh keys
+        # are shared settings and are not checked: scripts set them across devices.
+        given, default = scene.geometry, Geometry()
+        for f in dataclasses.fields(Geometry):
+            key = f"geometry.{f.name}"
+            if self.reads(key):
+                continue
+            if getattr(given, f.name) != getattr(default, f.name):
+                raise SceneError(f"scene key '{key}' = {getattr(given, f.name)!r} is not used "
+                                 f"by the {self.name} device{self.why_fixed}; remove it")
+            if scene.sweep.parameter == key:
+                raise SceneError(f"scene key 'sweep.parameter' = {key!r} is not used by the "
+                                 f"{self.name} device{self.why_fixed}")
+        if self.check is not None:
+            self.check(scene)
+
+
+def scaled_dims(scene: Scene, scales: Scales, Lu: float = 0.0, Ld: float = 0.0) -> ChannelDims:
+    """The scene's H, L, t in scaled units, with the given (scaled) rigid lengths."""
+    g, s = scene.geometry, scales.length
+    return ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=Lu, Ld=Ld)
+
+
+def size_factor(scene: Scene) -> float:
+    """Every cell size is multiplied by this: halved mesh.refinement times."""
+    return 0.5**scene.mesh.refinement

@@ -1,0 +1,2 @@
+"""Finite-element tools every room uses: spaces and measures, Dirichlet conditions and
+boundary indicators, inflow profiles, submeshes."""

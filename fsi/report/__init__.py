@@ -1,0 +1,1 @@
+"""Report out: observables in SI units, forces, files on disk, pictures."""

@@ -1,0 +1,31 @@
+"""Scene in: a TOML file read into frozen, validated dataclasses, and what it asks to be solved."""
+
+from fsi.scene.fields import SceneError
+from fsi.scene.model import (
+    Scene,
+    apply_overrides,
+    describe_keys,
+    from_dict,
+    load,
+    numeric_keys,
+    parse_override,
+    split_key,
+    sweep_value,
+)
+from fsi.scene.sections import (
+    CONTINUABLE,
+    SECTIONS,
+    Fluid,
+    Geometry,
+    Load,
+    Mesh,
+    Solver,
+    Sweep,
+    Wall,
+)
+
+__all__ = [
+    "CONTINUABLE", "SECTIONS", "Fluid", "Geometry", "Load", "Mesh", "Scene", "SceneError",
+    "Solver", "Sweep", "Wall", "apply_overrides", "describe_keys", "from_dict", "load",
+    "numeric_keys", "parse_override", "split_key", "sweep_value",
+]

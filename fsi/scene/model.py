@@ -1,0 +1,242 @@
+"""Scenes: TOML files read into frozen, validated dataclasses (SI units throughout).
+
+A scene key is ``section.field`` (``fluid.viscosity``). Every field declares its unit, meaning and
+check; the loader rejects unknown keys, wrong types and out-of-range values with a `SceneError`
+naming the key and the value. ``--set key=value`` overrides go through the same checks. What a
+device accepts is its own module's business (fsi.devices), checked when the device is chosen.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fsi.scene.fields import SceneError
+from fsi.scene.sections import (
+    CONTINUABLE,
+    SECTIONS,
+    Fluid,
+    Geometry,
+    Load,
+    Mesh,
+    Solver,
+    Sweep,
+    Wall,
+)
+
+
+@dataclass(frozen=True)
+class Scene:
+    geometry: Geometry = field(default_factory=Geometry)
+    fluid: Fluid = field(default_factory=Fluid)
+    wall: Wall = field(default_factory=Wall)
+    load: Load = field(default_factory=Load)
+    mesh: Mesh = field(default_factory=Mesh)
+    solver: Solver = field(default_factory=Solver)
+    sweep: Sweep = field(default_factory=Sweep)
+
+    def __post_init__(self):
+        if self.wall.shear_modulus > 0:  # resolved into youngs_modulus, the key continued
+            E = 2.0 * self.wall.shear_modulus * (1.0 + self.wall.poisson_ratio)
+            object.__setattr__(self, "wall", dataclasses.replace(
+                self.wall, youngs_modulus=E, shear_modulus=0.0))
+        self._check_wall()
+        sw = self.sweep
+        if sw.parameter:
+            if sw.parameter not in numeric_keys():
+                raise SceneError(
+                    f"scene key 'sweep.parameter' = {sw.parameter!r} must be a numeric scene "
+                    "key (fsi scene-keys lists them)"
+                )
+            if sw.method == "arclength" and sw.parameter not in CONTINUABLE:
+                raise SceneError(
+                    f"scene key 'sweep.method' = 'arclength' needs a continuable sweep key "
+                    f"({', '.join(CONTINUABLE)}), not {sw.parameter!r}"
+                )
+            if not sw.values:
+                raise SceneError(f"scene key 'sweep.values' = {sw.values!r} must not be empty")
+            if sw.method == "arclength" and len(sw.values) < 2:
+                raise SceneError(
+                    f"scene key 'sweep.values' = {sw.values!r} needs a start and an end for "
+                    "arclength continuation"
+                )
+            section, name = sw.parameter.split(".")
+            probe = dataclasses.asdict(getattr(self, section))
+            for v in sw.values:  # each value must be valid for the key it sets
+                SECTIONS[section](**{**probe, name: sweep_value(sw.parameter, v)})
+        elif sw.values:
+            raise SceneError(
+                f"scene key 'sweep.values' = {sw.values!r} given without 'sweep.parameter'"
+            )
+        flow = self.has_flow
+        if self.load.underside_pressure and flow:
+            raise SceneError(
+                f"scene key 'load.underside_pressure' = {self.load.underside_pressure!r} needs "
+                "a scene without flow (fluid.inlet_velocity = 0): with flow the fluid's "
+                "pressure acts on the underside"
+            )
+
+    def _check_wall(self):
+        w = self.wall
+        if w.model == "saint-venant-kirchhoff" and w.poisson_ratio >= 0.5:
+            raise SceneError(f"scene key 'wall.poisson_ratio' = {w.poisson_ratio!r} must be "
+                             "< 0.5 for wall.model = 'saint-venant-kirchhoff' (no volume "
+                             "constraint: its bulk modulus would be infinite)")
+        if w.model == "membrane" and not w.tension > 0:
+            raise SceneError(f"scene key 'wall.tension' = {w.tension!r} must be > 0 for "
+                             "wall.model = 'membrane'")
+
+    @property
+    def has_flow(self) -> bool:
+        """Whether the fluid moves at some point of the run (the scene or a swept value)."""
+        sw = self.sweep
+        return self.fluid.inlet_velocity > 0 or (sw.parameter == "fluid.inlet_velocity"
+                                                 and max(sw.values) > 0)
+
+    def get(self, key: str):
+        section, name = split_key(key)
+        return getattr(getattr(self, section), name)
+
+    def with_value(self, key: str, value) -> "Scene":
+        return apply_overrides(self, {key: value})
+
+    def to_dict(self) -> dict:
+        return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+
+
+def numeric_keys() -> list[str]:
+    """Keys that a sweep can take: every float or integer field outside the sweep itself."""
+    return [f"{section}.{f.name}" for section, cls in SECTIONS.items() if section != "sweep"
+            for f in dataclasses.fields(cls) if f.type in ("float", "int")]
+
+
+def sweep_value(key: str, value: float):
+    """Sweep values are numbers; an integer key takes those that are whole."""
+    section, name = split_key(key)
+    f = next(f for f in dataclasses.fields(SECTIONS[section]) if f.name == name)
+    if f.type == "int" and isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+def split_key(key: str) -> tuple[str, str]:
+    section, _, name = key.partition(".")
+    cls = SECTIONS.get(section)
+    if cls is None or name not in {f.name for f in dataclasses.fields(cls)}:
+        raise SceneError(f"unknown scene key '{key}'")
+    return section, name
+
+
+def from_dict(data: dict) -> Scene:
+    """Build a Scene from nested tables, rejecting unknown sections and keys."""
+    if not isinstance(data, dict):
+        raise SceneError(f"scene must be a table of sections, got {data!r}")
+    sections = {}
+    for section, table in data.items():
+        if section not in SECTIONS:
+            raise SceneError(f"unknown scene section '{section}'")
+        if not isinstance(table, dict):
+            raise SceneError(f"scene section '{section}' = {table!r} must be a table")
+        for name in table:
+            split_key(f"{section}.{name}")
+        sections[section] = SECTIONS[section](**table)
+    return Scene(**sections)
+
+
+def apply_overrides(scene: Scene, overrides: dict[str, Any]) -> Scene:
+    data = scene.to_dict()
+    for key, value in overrides.items():
+        section, name = split_key(key)
+        data[section][name] = value
+    return from_dict(data)
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """'key=value' with a TOML value; a bare word that is not TOML is taken as a string."""
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise SceneError(f"override {text!r} must look like section.key=value")
+    split_key(key)
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key, value
+
+
+def load(path: str | Path, overrides: list[str] = ()) -> Scene:
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise SceneError(f"scene file '{path}' does not exist") from None
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(f"scene file '{path}' is not valid TOML: {err}") from None
+    wall = data.get("wall", {}) if isinstance(data.get("wall"), dict) else {}
+    if wall.get("shear_modulus") and (wall.get("youngs_modulus")
+                                      or wall.get("youngs_modulus_from")):
+        raise SceneError(f"scene key 'wall.shear_modulus' = {wall['shear_modulus']!r} given "
+                         "with wall.youngs_modulus: give one of the two")
+    scene = from_dict(data)
+    scene = apply_overrides(scene, dict(parse_override(o) for o in overrides))
+    scene = mesh_file_from(scene, path.parent)
+    return modulus_from_indentation(scene, path.parent)
+
+
+def mesh_file_from(scene: Scene, base: Path) -> Scene:
+    """geometry.mesh_file made absolute (it is given relative to the scene file, or to the
+    working directory in a --set override), so the resolved scene runs from anywhere."""
+    source = scene.geometry.mesh_file
+    if not source:
+        return scene
+    path = Path(source) if Path(source).is_absolute() else base / source
+    if not path.is_file() and Path(source).is_file():
+        path = Path(source)
+    if not path.is_file():
+        raise SceneError(f"scene key 'geometry.mesh_file' = {source!r}: no such file")
+    if path.suffix not in (".geo", ".msh"):
+        raise SceneError(f"scene key 'geometry.mesh_file' = {source!r} must be a gmsh .geo "
+                         "or .msh file")
+    return apply_overrides(scene, {"geometry.mesh_file": str(path.resolve())})
+
+
+def modulus_from_indentation(scene: Scene, base: Path) -> Scene:
+    """Resolve wall.youngs_modulus_from: the result's E is put in youngs_modulus and the key
+    cleared, so the resolved scene (written with every run) stands on its own."""
+    source = scene.wall.youngs_modulus_from
+    if not source:
+        return scene
+    key = "wall.youngs_modulus_from"
+    try:
+        path = Path(source) if Path(source).is_absolute() else base / source
+        if not path.is_file() and Path(source).is_file():
+            path = Path(source)  # given relative to the working directory (a --set override)
+        E = json.loads(path.read_text())["youngs_modulus_Pa"]
+    except (OSError, ValueError) as err:
+        if not isinstance(err, json.JSONDecodeError):
+            raise SceneError(f"scene key '{key}' = {source!r}: cannot read it as a file") \
+                from None
+        raise SceneError(f"scene key '{key}' = {source!r} is not a result of `fsi indent` "
+                         "(not JSON)") from None
+    except (KeyError, TypeError):
+        raise SceneError(f"scene key '{key}' = {source!r} is not a result of `fsi indent` "
+                         "(no youngs_modulus_Pa)") from None
+    return apply_overrides(scene, {"wall.youngs_modulus": E, key: ""})
+
+
+def describe_keys() -> list[tuple[str, str, Any, str]]:
+    """(key, unit, default, meaning) for every scene key."""
+    rows = []
+    for section, cls in SECTIONS.items():
+        defaults = cls()
+        for f in dataclasses.fields(cls):
+            rows.append(
+                (f"{section}.{f.name}", f.metadata["unit"], getattr(defaults, f.name),
+                 f.metadata["doc"])
+            )
+    return rows

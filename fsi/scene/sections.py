@@ -1,0 +1,191 @@
+"""The sections of a scene (SI units): one frozen, validated dataclass per concern."""
+
+from __future__ import annotations
+
+from fsi.scene.fields import non_negative, one_of, param, poisson, positive, section
+
+
+@section
+class Geometry:
+    _name = "geometry"
+    # The devices and the keys each accepts are declared by their modules (fsi.devices),
+    # which check a scene when its device is chosen.
+    device: str = param("channel", "-", "the device: one of the modules of fsi.devices "
+                        "(fsi scene-keys lists them with what each is)")
+    mesh_file: str = param(
+        "", "-", "mesh-file device: a gmsh .geo or .msh file (path relative to the scene "
+        "file) whose physical groups are named by role (README: own geometry)", None,
+    )
+    mesh_unit: float = param(1.0, "m", "mesh-file device: metres per unit of the file's "
+                             "coordinates (1e-6 for a drawing in micrometres)", positive)
+    layer_ends: str = param(
+        "free", "-", "couette device: the solid layer's ends 'free' (traction-free) or "
+        "'simple-shear' (held at the exact simple shear of an infinite layer)",
+        one_of("free", "simple-shear"),
+    )
+    H: float = param(200e-6, "m", "channel height (the length scale; for a mesh file, its "
+                     "characteristic height)", positive)
+    L: float = param(1e-3, "m", "membrane length", positive)
+    t: float = param(60e-6, "m", "membrane thickness", positive)
+    W: float = param(3e-3, "m", "membrane (and channel) width (membrane-3d and channel-3d "
+                     "devices only)", positive)
+    Lu: float = param(14e-3, "m", "rigid channel length upstream of the membrane", positive)
+    Ld: float = param(14e-3, "m", "rigid channel length downstream of the membrane", positive)
+
+
+@section
+class Fluid:
+    _name = "fluid"
+    viscosity: float = param(0.05, "Pa s", "dynamic viscosity eta", positive)
+    density: float = param(1000.0, "kg/m^3", "density rho", non_negative)
+    inlet_velocity: float = param(6.6e-3, "m/s", "mean inlet velocity U0", non_negative)
+    convection: str = param(
+        "auto", "-", "'on', 'off' (Stokes) or 'auto' (off when Re = rho U0 H / eta < 1e-3)",
+        one_of("auto", "on", "off"),
+    )
+
+
+@section
+class Wall:
+    _name = "wall"
+    youngs_modulus: float = param(1.95e6, "Pa", "Young's modulus E (G = E/(2(1 + nu)))",
+                                  positive)
+    youngs_modulus_from: str = param(
+        "", "-", "JSON written by `fsi indent` (path relative to the scene file): its modulus "
+        "replaces youngs_modulus", None,
+    )
+    poisson_ratio: float = param(
+        0.5, "-", "Poisson ratio nu: 0.5 incompressible (J = 1), below it a compressible "
+        "neo-Hookean wall with bulk modulus E/(3(1 - 2 nu))", poisson,
+    )
+    shear_modulus: float = param(
+        0.0, "Pa", "shear modulus G; if > 0 it sets youngs_modulus = 2 G (1 + nu) (give one "
+        "of the two)", non_negative,
+    )
+    density: float = param(965.0, "kg/m^3", "wall density (PDMS 965); only its weight "
+                           "under load.gravity acts in a steady state", positive)
+    model: str = param(
+        "neo-hookean", "-", "'neo-hookean' (u-pi mixed; see poisson_ratio), "
+        "'saint-venant-kirchhoff' (needs poisson_ratio < 0.5), 'membrane' (zero thickness, "
+        "tension wall.tension; Luo & Pedley 1995), 'beam' (an extensible plane-strain beam "
+        "of thickness t on the fluid's boundary; Luo & Pedley 2007) or 'rigid'",
+        one_of("neo-hookean", "saint-venant-kirchhoff", "membrane", "beam", "rigid"),
+    )
+    tension: float = param(
+        0.0, "N/m", "membrane model: the tension at the membrane's upstream end (the wall "
+        "shear changes it along the membrane)", non_negative,
+    )
+    formulation: str = param(
+        "FEM-N", "-", "solid weak form: 'FEM-N' (correct) or 'FEM-C' (Carvalho's transpose)",
+        one_of("FEM-N", "FEM-C"),
+    )
+
+
+@section
+class Load:
+    _name = "load"
+    external_pressure: float = param(8e3, "Pa", "pressure pe on the membrane top", non_negative)
+    underside_pressure: float = param(
+        0.0, "Pa", "pressure on the membrane underside, a follower load; only without flow "
+        "(with flow the fluid's own pressure acts there)", non_negative,
+    )
+    gravity: float = param(
+        0.0, "m/s^2", "gravitational acceleration acting on the wall, along -y (-z in 3D); "
+        "the fluid's weight is left out (it only adds a hydrostatic pressure, whose buoyancy "
+        "on the wall is not included)", non_negative,
+    )
+
+
+@section
+class Mesh:
+    _name = "mesh"
+    # The defaults give the paper scene's max deflection to 0.025 % in about 0.2 s (see
+    # docs/performance.md); the clamped corners, not the membrane's bulk, limit accuracy.
+    membrane_cells: int = param(2, "-", "cells across the membrane thickness", positive)
+    corner_factor: float = param(
+        8.0, "-", "membrane cell size / cell size at the membrane corners", positive
+    )
+    fluid_cells: int = param(2, "-", "cells across the channel height far from the membrane "
+                             "(channel-3d: layers across the height, everywhere)", positive)
+    plane_cells: int = param(16, "-", "membrane-3d and channel-3d: cells along the membrane's "
+                             "shorter side, in its plane (membrane_cells is the number of "
+                             "layers through t); channel-3d's ends have cells twice as large",
+                             positive)
+    half_width: bool = param(
+        True, "-", "channel-3d: mesh the half y >= 0 of the (mirror-symmetric) device, with "
+        "symmetry conditions on y = 0; false meshes the whole width",
+    )
+    refinement: int = param(0, "-", "halve every cell size this many times", non_negative)
+    truncate: bool = param(
+        True, "-", "mesh only rigid_length of the rigid channel each side; the rest is exact "
+        "plane Poiseuille flow (a pressure offset)",
+    )
+    rigid_length: float = param(
+        3.0, "H", "meshed rigid channel length each side when truncated, in channel heights",
+        positive,
+    )
+
+
+@section
+class Solver:
+    _name = "solver"
+    # Measured on the paper scene: 'hyperelastic' goes on to 56 kPa (gap 5.6 % of H) where
+    # 'laplace' fails near 22 kPa, and it is no slower (docs/performance.md, robustness.md).
+    mesh_motion: str = param(
+        "hyperelastic", "-", "fluid mesh extension: 'laplace', 'elastic' (linear pseudo-solid) or "
+        "'hyperelastic' (neo-Hookean pseudo-solid, resists inversion near collapse)",
+        one_of("laplace", "elastic", "hyperelastic"),
+    )
+    mesh_weight: float = param(
+        1e-9, "-", "weight of the mesh-motion equations where they share rows with the "
+        "solid's kinematics: the interface velocity is exact to about this, relative",
+        positive,
+    )
+    # With 'laplace', chi = 1 (small cells stiffer) squeezes the coarse cells under the
+    # membrane and fails near 15 kPa on the paper scene; chi = 0 reaches 22 kPa.
+    stiffening: float = param(0.0, "-", "Jacobian-based stiffening exponent chi", non_negative)
+    quadrature_degree: int = param(4, "-", "quadrature degree of every volume form", positive)
+    rtol: float = param(1e-9, "-", "Newton relative residual tolerance", positive)
+    atol: float = param(1e-10, "-", "Newton absolute residual tolerance (scaled units)",
+                        positive)
+    max_iterations: int = param(25, "-", "Newton iterations per solve", positive)
+    load_steps: int = param(1, "-", "initial number of load steps from rest to the scene",
+                            positive)
+    max_retries: int = param(8, "-", "step halvings after a failed Newton before giving up",
+                             non_negative)
+    linear_solver: str = param(
+        "direct", "-", "'direct' (MUMPS LU) or 'iterative' (FGMRES with field splits and AMG; "
+        "for deformable solid walls: alone, e.g. membrane-3d, or coupled to the flow, e.g. "
+        "channel-3d)",
+        one_of("direct", "iterative"),
+    )
+    petsc: dict = param({}, "-", "extra PETSc options, PETSc's own keys (e.g. snes_monitor)")
+
+
+@section
+class Sweep:
+    _name = "sweep"
+    parameter: str = param("", "-", "scene key swept by continuation ('' for a single solve)")
+    values: list[float] = param([], "key's unit", "values of the swept key, in order")
+    method: str = param(
+        "natural", "-", "'natural' (predictor + adaptive steps) or 'arclength' (passes folds)",
+        one_of("natural", "arclength"),
+    )
+
+
+SECTIONS = {
+    cls._name: cls for cls in (Geometry, Fluid, Wall, Load, Mesh, Solver, Sweep)
+}
+
+# Keys whose change needs no new mesh or forms: continuation updates them in place.
+CONTINUABLE = (
+    "load.external_pressure",
+    "load.underside_pressure",
+    "fluid.inlet_velocity",
+    "fluid.viscosity",
+    "fluid.density",
+    "wall.youngs_modulus",
+    "load.gravity",
+    "wall.density",
+    "wall.tension",
+)

@@ -1,0 +1,2 @@
+"""Closed forms and published values: what the solver uses (rigid-duct flow) and what it is
+checked against."""
