@@ -65,7 +65,8 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     if rebuild and rows:
         values = values[1:]  # a rebuilt value is solved from rest: no restart point needed
     solvers = [build(_one_value(scene, values[0]) if rebuild and values else scene, comm)]
-    totals = {"iterations": 0, "build": solvers[0].build_time, "assembly": 0.0}
+    totals = {"iterations": 0, "build": solvers[0].build_time, "assembly": 0.0, "solve": 0.0,
+              "output": 0.0}
 
     def summary(converged: bool, **extra) -> dict:
         last = rows[-1] if rows else {}
@@ -83,6 +84,9 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             "dimension": solver.disc.mesh.mesh.geometry.dim,
             "wall_time_s": time.perf_counter() - t_start,
             "build_time_s": totals["build"],
+            # Continuation and Newton alone; writing results and pictures (not --render) apart.
+            "solve_time_s": totals["solve"],
+            "output_time_s": totals["output"],
             "assembly_time_s": totals["assembly"] + solver.problem.assembly_time,
             "converged": converged,
             "physics": solver.disc.physics.label,
@@ -95,6 +99,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         }
 
     def on_value(value, report, iterations):
+        t0 = time.perf_counter()
         disc = solvers[-1].disc
         totals["iterations"] += iterations
         obs = observables(disc)
@@ -110,15 +115,24 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             results.write_rows("sweep.csv", rows)
         # Until the run ends, the summary says how far it got.
         results.write_json("summary.json", summary(converged=False, in_progress=True))
+        totals["output"] += time.perf_counter() - t0
         residual = report.final_residual if report is not None else float("nan")
         where = (f"[{k + 1}/{len(sw.values) if sw.method == 'natural' else '~'}] "
                  f"{sw.parameter} = {value:g}: " if sw.parameter else "")
         log.info("%s%s; %d Newton its, residual %.1e, %.1f s", where, headline(obs),
                  iterations, residual, time.perf_counter() - t_start)
 
+    def timed(solver, *args, **kw):
+        """solve_scene, its time less what on_value spent writing counted as solve time."""
+        t0, written = time.perf_counter(), totals["output"]
+        try:
+            solve_scene(solver, *args, **kw)
+        finally:
+            totals["solve"] += time.perf_counter() - t0 - (totals["output"] - written)
+
     try:
         if not sw.parameter:
-            solve_scene(solvers[0], on_value)
+            timed(solvers[0], on_value)
         elif rebuild:
             for k, value in enumerate(values):
                 if k > 0:
@@ -126,9 +140,9 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                     solvers[-1].problem.destroy()
                     solvers.append(build(_one_value(scene, value), comm))
                     totals["build"] += solvers[-1].build_time
-                solve_scene(solvers[-1], lambda _v, r, its, value=value: on_value(value, r, its))
+                timed(solvers[-1], lambda _v, r, its, value=value: on_value(value, r, its))
         elif values:
-            solve_scene(solvers[0], on_value, values, report_first=not rows)
+            timed(solvers[0], on_value, values, report_first=not rows)
     except ContinuationError as err:
         results.write_json("summary.json", summary(
             converged=False, reason=err.report.message, last_converged=err.last_value,
@@ -142,8 +156,10 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                              f"solver failed ({err})") from None
         raise RunFailed(f"the linear solver failed ({err})") from None
     finally:
+        t0 = time.perf_counter()
         if comm.rank == 0:
             plot_results(results.dir)
+        totals["output"] += time.perf_counter() - t0
     final = summary(converged=True)
     results.write_json("summary.json", final)
     if render:

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fsi.report import raster
+
 
 def pyplot():
     import matplotlib
@@ -64,9 +66,9 @@ def profile_axes(ax, curves) -> None:
 
 
 def plot_results(folder: Path) -> list[Path]:
-    """Draw every picture the folder's files allow; returns the files written."""
+    """Draw every picture the folder's files allow (without matplotlib: fsi.report.raster);
+    returns the files written."""
     folder = Path(folder)
-    plt = pyplot()
     written = []
     scene = tomllib.loads((folder / "scene.toml").read_text()) if (
         folder / "scene.toml").exists() else {}
@@ -79,50 +81,49 @@ def plot_results(folder: Path) -> list[Path]:
         label = f"{key} = {rows[k]['value']:g}" if key and k < len(rows) else ""
         curves.append((label, X, d))
     if curves and len(curves[-1][1]):
-        written += _profiles(plt, folder, curves, key)
+        written += _profiles(folder, curves, key)
     if len(rows) > 1:
-        written.append(_sweep(plt, folder, rows, key))
+        written.append(_sweep(folder, rows, key))
     return written
 
 
-def _profiles(plt, folder: Path, curves, key: str) -> list[Path]:
-    written = []
-    label, X, d = curves[-1]
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    profile_axes(ax, [curves[-1]])
+PROFILE_Y = "deflection into the channel [µm]"
+
+
+def _profile_series(curves) -> list:
+    colours = raster.viridis(len(curves))
+    many = len(curves) > 8  # label the ends only, so the legend stays readable
+    return [raster.Series(X * 1e3, d * 1e6, colour,
+                          label if len(curves) > 1 and (not many or k in (0, len(curves) - 1))
+                          else "")
+            for k, ((label, X, d), colour) in enumerate(zip(curves, colours))]
+
+
+def _profiles(folder: Path, curves, key: str) -> list[Path]:
     from fsi.report.observables import max_deflection
 
-    ax.set_title(f"membrane profile {label} (max deflection {max_deflection(X, d) * 1e6:.2f} µm)",
-                 fontsize=9)
-    fig.tight_layout()
-    _save(fig, folder / "profile.png")
-    plt.close(fig)
-    written.append(folder / "profile.png")
+    label, X, d = curves[-1]
+    title = f"membrane profile {label} (max deflection {max_deflection(X, d) * 1e6:.2f} µm)"
+    written = [raster.draw([raster.Panel("x [mm]", PROFILE_Y, _profile_series([curves[-1]]),
+                                         title=title, invert_y=True)],
+                           folder / "profile.png")]
     if len(curves) > 1:
-        fig, ax = plt.subplots(figsize=(6.4, 4.0))
-        profile_axes(ax, curves)
-        ax.set_title(f"membrane profiles, {key} sweep", fontsize=9)
-        fig.tight_layout()
-        _save(fig, folder / "profiles.png")
-        plt.close(fig)
-        written.append(folder / "profiles.png")
+        written.append(raster.draw([raster.Panel("x [mm]", PROFILE_Y, _profile_series(curves),
+                                                 title=f"membrane profiles, {key} sweep",
+                                                 invert_y=True)],
+                                   folder / "profiles.png", height=600))
     return written
 
 
-def _sweep(plt, folder: Path, rows: list[dict], key: str) -> Path:
+def _sweep(folder: Path, rows: list[dict], key: str) -> Path:
     """Two quantities against the swept value: the deflection and the pressure drop, or for
     a body in the flow (no membrane), its drag and lift."""
     shown = ([("max_deflection", "max deflection [µm]", 1e6)] if "max_deflection" in rows[0]
              else [("drag", "drag [N/m]", 1.0), ("lift", "lift [N/m]", 1.0)])
     shown = (shown + [("pressure_drop", "pressure drop [Pa]", 1.0)])[:2]
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.4))
-    v = [r["value"] for r in rows]
-    for a, (column, text, scale) in zip(axes, shown):
-        a.plot(v, [r[column] * scale for r in rows], "o-")
-        a.set_ylabel(text)
-        a.set_xlabel(key)
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    _save(fig, folder / "sweep.png")
-    plt.close(fig)
-    return folder / "sweep.png"
+    v = np.array([r["value"] for r in rows])
+    colour = raster.viridis(1)[0]
+    panels = [raster.Panel(key, text, [raster.Series(v, np.array([r[c] * scale for r in rows]),
+                                                     colour, markers=True)])
+              for c, text, scale in shown]
+    return raster.draw(panels, folder / "sweep.png", width=1200, height=510)
