@@ -99,7 +99,8 @@ def measure(overrides: dict, repeats: int, scene_file: Path = SCENE, metric: str
     if metric == "couette":
         from fsi.report.scripts import load_script
 
-        errors = load_script(ROOT / "benchmarks" / "validate.py").couette_errors(scene)
+        couette = load_script(ROOT / "benchmarks" / "validate.py").CASES["couette"]
+        errors = couette.couette_errors(scene)
         extra["error"] = max(errors["displacement_error"], errors["shear_error"])
     return {**med, **extra, "warm_up_s": first, "repeats": repeats,
             "newton_iterations": timed[-1]["newton_iterations"],

@@ -25,13 +25,14 @@ from fsi.report.scripts import load_script, repository
 
 ROOT = repository()
 COARSE = os.environ.get("FSI_COARSE") == "1"
-validate = load_script(ROOT / "benchmarks" / "validate.py")
+validate = load_script(ROOT / "benchmarks" / "validate.py")  # its CASES, in report order
+from benchmarks.validation.report import markdown  # noqa: E402 (validate.py put it on the path)
 
 # %%
 out = ROOT / "results" / "notebook_validation"
 out.mkdir(parents=True, exist_ok=True)
-results = [case(out, COARSE) for case in validate.CASES.values()]
-display(Markdown(validate.markdown(results).replace("](validation/", f"]({out}/")))
+results = [case.run(out, COARSE) for case in validate.CASES.values()]
+display(Markdown(markdown(results).replace("](validation/", f"]({out}/")))
 
 # %%
 display(Image(filename=str(out / "beam.png")))

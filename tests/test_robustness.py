@@ -72,8 +72,8 @@ def test_mesh_weight_sets_the_interface_error():
 
     from conftest import ROOT
 
-    validate = load_script(ROOT / "benchmarks" / "validate.py")
-    errors = [validate.couette_errors(validate._scene(validate.COUETTE, {
+    couette = load_script(ROOT / "benchmarks" / "validate.py").CASES["couette"]
+    errors = [couette.couette_errors(couette.load(couette.SCENE, {
         "geometry.L": 10.0, "solver.mesh_weight": w}))["displacement_error"]
         for w in (1e-9, 1e-11)]
     assert errors[0] < 1e-7  # exact but for the weight (a wrong state is off by 1e-2)

@@ -52,7 +52,7 @@ def test_beam_small_deflection_is_timoshenkos_clamped_beam():
     clamped plane-strain Timoshenko beam, the report's check (here on 1 and 2 ranks)."""
     from fsi.report.scripts import load_script
 
-    check = load_script(ROOT / "benchmarks" / "validate.py")._timoshenko_check()
+    check = load_script(ROOT / "benchmarks" / "validate.py").CASES["lp2007"].timoshenko_check()
     assert check.passed, check.row()
 
 
