@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench stress validate channel-3d scaling clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench stress validate channel-3d scaling container clean
 
 setup:
 	bash scripts/setup
@@ -50,6 +50,11 @@ notebooks: setup
 	    n=$$(basename $$f .py); \
 	    $(ENV) python -m jupytext --quiet --to ipynb --output notebooks/$${n#notebook_}.ipynb $$f; \
 	done
+
+# The Dockerfile's image `fsi`, built with podman (scripts/container: installs podman, makes the
+# debian:trixie base image locally when missing). The build runs `make test` inside the image.
+container:
+	bash scripts/container
 
 clean:
 	rm -rf results .venv
