@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench stress validate channel-3d scaling container clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls stress validate channel-3d scaling container clean
 
 setup:
 	bash scripts/setup
@@ -25,6 +25,16 @@ test-mpi: setup
 # bench.png, and regenerates the tables in docs/performance.md. About 9 minutes.
 bench: setup
 	$(ENV) python benchmarks/bench.py --out results/bench --docs docs/performance.md
+
+# The paper scene's whole `fsi run` against the bare imports (not a test); regenerates its
+# table in docs/performance.md. About 30 seconds.
+command-time: setup
+	$(ENV) python benchmarks/command_time.py --docs docs/performance.md
+
+# 3D thin walls (not a test): graded hexahedra against tetrahedra on the clamped plate and the
+# wide membrane; regenerates its table in docs/performance.md. About 15 minutes.
+thin-walls: setup
+	$(ENV) python benchmarks/thin_walls_3d.py --docs docs/performance.md
 
 # Stress matrix (not a test): hard scenes, one row each; regenerates docs/robustness.md.
 stress: setup
