@@ -83,6 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "mesh":
         from fsi.devices.export import export_mesh
 
+        _logging(quiet=False)  # a mesh larger than the memory free now is said
         try:
             if not args.unit > 0:
                 raise scenes.SceneError(f"--unit {args.unit} must be > 0")

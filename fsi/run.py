@@ -18,10 +18,11 @@ from fsi.devices import device_for
 from fsi.report.observables import headline, membrane_profile, observables
 from fsi.report.output import Results, scene_toml
 from fsi.report.plots import plot_results
-from fsi.scene import CONTINUABLE, Scene, SceneError, apply_overrides, sweep_value
+from fsi.scene import CONTINUABLE, Scene, SceneError, at_sweep_value
 from fsi.scene import load as load_file
 from fsi.solve import build, solve_scene
 from fsi.solve.continuation import ContinuationError
+from fsi.solve.options import refusal
 from fsi.solve.snes import PETScError
 
 log = logging.getLogger(__name__)
@@ -64,7 +65,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     rebuild = bool(sw.parameter) and sw.parameter not in CONTINUABLE
     if rebuild and rows:
         values = values[1:]  # a rebuilt value is solved from rest: no restart point needed
-    solvers = [build(_one_value(scene, values[0]) if rebuild and values else scene, comm)]
+    solvers = [build(at_sweep_value(scene, values[0]) if rebuild and values else scene, comm)]
     totals = {"iterations": 0, "build": solvers[0].build_time, "assembly": 0.0, "solve": 0.0,
               "output": 0.0}
 
@@ -138,7 +139,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                 if k > 0:
                     totals["assembly"] += solvers[-1].problem.assembly_time
                     solvers[-1].problem.destroy()
-                    solvers.append(build(_one_value(scene, value), comm))
+                    solvers.append(build(at_sweep_value(scene, value), comm))
                     totals["build"] += solvers[-1].build_time
                 timed(solvers[-1], lambda _v, r, its, value=value: on_value(value, r, its))
         elif values:
@@ -152,8 +153,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         results.write_json("summary.json", summary(converged=False, reason=str(err),
                                                    message=str(err)))
         if scene.solver.petsc:  # most likely the user's options
-            raise SceneError(f"scene key 'solver.petsc' = {scene.solver.petsc!r}: the linear "
-                             f"solver failed ({err})") from None
+            raise refusal(scene.solver.petsc, err, "the linear solver failed") from None
         raise RunFailed(f"the linear solver failed ({err})") from None
     finally:
         t0 = time.perf_counter()
@@ -193,10 +193,3 @@ def completed_rows(scene: Scene, out_dir: Path) -> list[dict]:
 def _finished(out_dir: Path) -> bool:
     path = out_dir / "summary.json"
     return path.exists() and json.loads(path.read_text()).get("converged") is True
-
-
-def _one_value(scene: Scene, value: float) -> Scene:
-    """The scene at one value of its (non-continuable) sweep key, as a single solve."""
-    key = scene.sweep.parameter
-    return apply_overrides(scene, {key: sweep_value(key, value), "sweep.parameter": "",
-                                   "sweep.values": [], "sweep.method": "natural"})

@@ -3,7 +3,15 @@ observables), registered in the table below by the name `geometry.device` gives.
 
 from __future__ import annotations
 
-from fsi.devices import channel, channel_3d, couette, mesh_file, membrane_3d, turek_hron
+from fsi.devices import (
+    channel,
+    channel_3d,
+    couette,
+    fits,
+    membrane_3d,
+    mesh_file,
+    turek_hron,
+)
 from fsi.devices.base import Device, Domain
 from fsi.scene import Scene, SceneError
 
@@ -13,15 +21,17 @@ DEVICES: dict[str, Device] = {
 }
 
 
-def device_for(scene: Scene) -> Device:
-    """The scene's device, after checking that the scene asks it only for what it has (a
-    SceneError of one line naming the key and value otherwise)."""
+def device_for(scene: Scene, solving: bool = True) -> Device:
+    """The scene's device, after checking that the scene asks it only for what it has and
+    that its mesh (and, `solving`, its solve) fits this machine (a SceneError of one line
+    naming the key and value otherwise), before anything is meshed."""
     name = scene.geometry.device
     device = DEVICES.get(name)
     if device is None:
         raise SceneError(f"scene key 'geometry.device' = {name!r} must be one of "
                          f"{', '.join(map(repr, DEVICES))}")
     device.accept(scene)
+    fits.check(device, scene, solving=solving)
     return device
 
 

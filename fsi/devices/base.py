@@ -74,6 +74,9 @@ class Device:
     conditions: Callable[..., list] = channel_conditions
     length: Optional[Callable[[Scene], float]] = None  # length scale; default geometry.H
     check: Optional[Callable[[Scene], None]] = None  # the device's own rules
+    # cells(scene) -> fsi.devices.sizes.Cells: its mesh estimated before it is made (so that
+    # one too large is refused before gmsh runs); None where that is unknown (a user's file).
+    cells: Optional[Callable[[Scene], object]] = None
     why_fixed: str = ""  # said when a geometry key it does not read is given
 
     def length_scale(self, scene: Scene) -> float:

@@ -4,9 +4,12 @@ meshed by default (mesh.truncate); the rest is exact plane Poiseuille flow."""
 
 from __future__ import annotations
 
+import math
+
 from mpi4py import MPI
 
 from fsi.devices.base import Device, Domain, size_factor
+from fsi.devices.sizes import Cells, graded, lengths_in, size_at, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
 from geometry import ChannelDims, ChannelSizing, Marker, build_channel_2d
@@ -40,6 +43,27 @@ def channel_sizing(scene: Scene, scales: Scales) -> ChannelSizing:
     )
 
 
+def cells(scene: Scene) -> Cells:
+    """build_channel_2d's triangles counted from its size fields (fsi.devices.sizes)."""
+    unit = lengths_in(scene.geometry.H)
+    dims, _, _ = channel_dims(scene, unit)
+    s = channel_sizing(scene, unit)
+    H, L, t = dims.H, dims.L, dims.t
+    # Each corner grades from h_corner over corner_radius: a quarter disc in the membrane at
+    # all four, a half disc in the fluid under the lower two; a disc's worth in each.
+    disc, disc_area = graded(0.0, 2 * math.pi, s.corner_radius, s.h_corner, s.h_solid)
+    corners = disc - triangles(disc_area, s.h_solid)
+    # The fluid grades from h_solid under the membrane (and round its two ends) to h_fluid.
+    band, band_area = graded(L, math.pi, min(s.fluid_grading, H), s.h_solid, s.h_fluid)
+    length = dims.Lu + L + dims.Ld
+    fluid = band + corners + triangles(max(H * length - band_area, 0.0), s.h_fluid)
+    # The membrane grades the same way from its two faces to its middle.
+    middle = size_at(t / 2, s.h_solid, s.h_fluid, s.fluid_grading)
+    membrane, _ = graded(2 * L, 0.0, t / 2, s.h_solid, middle)
+    return Cells(fluid=fluid, solid=membrane + corners, kind="triangle",
+                 smallest=min(s.h_corner, s.h_solid, s.h_fluid) / length)
+
+
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     dims, up, down = channel_dims(scene, scales)
     result = build_channel_2d(dims, channel_sizing(scene, scales), comm)
@@ -55,4 +79,5 @@ DEVICE = Device(
     mesh_keys=("corner_factor", "fluid_cells", "truncate", "rigid_length"),
     roles=ROLES,
     wall_models=("neo-hookean", "saint-venant-kirchhoff", "membrane", "beam", "rigid"),
+    cells=cells,
 )

@@ -8,10 +8,19 @@ from mpi4py import MPI
 
 from fsi.devices.base import Device, Domain, size_factor
 from fsi.devices.channel import ROLES, channel_dims
+from fsi.devices.sizes import TETS_PER_PRISM, Cells, graded, lengths_in, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
 from fsi.theory.rigid_channel import mortensen_factor
 from geometry import Marker, build_channel_3d
+
+
+def _sizes(scene: Scene, scales: Scales) -> tuple[float, int, int]:
+    """The cell size over the membrane (twice that at the channel's ends), the layers across
+    H and through t."""
+    g, m = scene.geometry, scene.mesh
+    h = min(g.L, g.W) / scales.length / m.plane_cells * size_factor(scene)
+    return h, m.fluid_cells * 2**m.refinement, m.membrane_cells * 2**m.refinement
 
 
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
@@ -19,13 +28,27 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     ends), mesh.fluid_cells layers across H, membrane_cells through t."""
     g, m = scene.geometry, scene.mesh
     dims, up, down = channel_dims(scene, scales)
-    f = size_factor(scene)
-    h = min(g.L, g.W) / scales.length / m.plane_cells * f
-    mesh = build_channel_3d(dims, g.W / scales.length, h, 2 * h, m.fluid_cells * 2**m.refinement,
-                            m.membrane_cells * 2**m.refinement, m.half_width, comm)
+    h, fluid_layers, membrane_layers = _sizes(scene, scales)
+    mesh = build_channel_3d(dims, g.W / scales.length, h, 2 * h, fluid_layers, membrane_layers,
+                            m.half_width, comm)
     # Rigid duct flow needs 1/c(W/H) times plane Poiseuille flow's pressure gradient.
     return Domain(DEVICE, dims, mesh, removed_upstream=up, removed_downstream=down,
                   half_width=m.half_width, duct=1.0 / mortensen_factor(g.W / g.H))
+
+
+def cells(scene: Scene) -> Cells:
+    """build_channel_3d's tetrahedra: its plan's triangles (the ends' sizes growing linearly
+    from h at the membrane to 2h at the inlet and outlet), times the layers, three a prism."""
+    unit = lengths_in(scene.geometry.H)
+    dims, _, _ = channel_dims(scene, unit)
+    h, fluid_layers, membrane_layers = _sizes(scene, unit)
+    width = scene.geometry.W / unit.length / (2 if scene.mesh.half_width else 1)
+    middle = triangles(dims.L * width, h)
+    plan = middle + sum(graded(width, 0.0, end, h, 2 * h)[0] for end in (dims.Lu, dims.Ld))
+    length = dims.Lu + dims.L + dims.Ld
+    return Cells(fluid=plan * fluid_layers * TETS_PER_PRISM,
+                 solid=middle * membrane_layers * TETS_PER_PRISM, kind="tetrahedron",
+                 smallest=min(h, dims.H / fluid_layers, dims.t / membrane_layers) / length)
 
 
 DEVICE = Device(
@@ -36,4 +59,5 @@ DEVICE = Device(
     geometry_keys=("H", "L", "t", "W", "Lu", "Ld"),
     mesh_keys=("fluid_cells", "plane_cells", "half_width", "truncate", "rigid_length"),
     roles=ROLES + (Marker.SYMMETRY,),
+    cells=cells,
 )

@@ -10,6 +10,7 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from fsi.devices.base import Device, Domain, scaled_dims, size_factor
+from fsi.devices.sizes import Cells, lengths_in, triangles
 from fsi.fem.conditions import boundary_condition
 from fsi.fem.inflow import inlet_profile
 from fsi.scene import Scene
@@ -21,6 +22,14 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     dims = scaled_dims(scene, scales)
     h = dims.t / scene.mesh.membrane_cells * size_factor(scene)
     return Domain(DEVICE, dims, build_couette_2d(dims.L, dims.H, dims.t, h, comm))
+
+
+def cells(scene: Scene) -> Cells:
+    """build_couette_2d's uniform triangles."""
+    dims = scaled_dims(scene, lengths_in(scene.geometry.H))
+    h = dims.t / scene.mesh.membrane_cells * size_factor(scene)
+    return Cells(fluid=triangles(dims.L * dims.H, h), solid=triangles(dims.L * dims.t, h),
+                 kind="triangle", smallest=h / max(dims.L, dims.H + dims.t))
 
 
 def conditions(W, result, c, domain: Domain, scene: Scene) -> list:
@@ -77,4 +86,5 @@ DEVICE = Device(
     # need conditions of its own (not built).
     wall_models=("neo-hookean", "saint-venant-kirchhoff"),
     conditions=conditions,
+    cells=cells,
 )

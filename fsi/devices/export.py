@@ -18,4 +18,6 @@ def export_mesh(scene: Scene, path: Path, unit: float, comm: MPI.Comm = MPI.COMM
     unit reads it back). gmsh's geometric tolerances are absolute (1e-8), so micrometre-sized
     devices are built in micrometres, not metres."""
     with exporting(Path(path)):
-        device_for(scene).build(scene, Scales(length=unit, stress=1.0, velocity=1.0), comm)
+        # The mesh alone has to fit here (it may be solved on a larger machine).
+        device = device_for(scene, solving=False)
+        device.build(scene, Scales(length=unit, stress=1.0, velocity=1.0), comm)

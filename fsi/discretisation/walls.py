@@ -6,12 +6,12 @@ from __future__ import annotations
 import ufl
 
 from forms import loads, solid
+from fsi.scene.physics import wall_has_pressure
 
 
 def has_pressure(scene) -> bool:
-    """Neo-Hookean walls are u-pi mixed (pi the pressure of J = 1, or kappa (1 - J));
-    Saint Venant-Kirchhoff is pure displacement, so its scenes carry no pi unknown."""
-    return scene.wall.model == "neo-hookean"
+    """Whether the scene's wall has a pressure unknown pi (fsi.scene.physics)."""
+    return wall_has_pressure(scene.wall.model)
 
 
 def wall_residual(u, pi, psi, r, c, scene, dx):

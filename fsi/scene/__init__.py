@@ -4,6 +4,7 @@ from fsi.scene.fields import SceneError
 from fsi.scene.model import (
     Scene,
     apply_overrides,
+    at_sweep_value,
     describe_keys,
     from_dict,
     load,
@@ -26,6 +27,6 @@ from fsi.scene.sections import (
 
 __all__ = [
     "CONTINUABLE", "SECTIONS", "Fluid", "Geometry", "Load", "Mesh", "Scene", "SceneError",
-    "Solver", "Sweep", "Wall", "apply_overrides", "describe_keys", "from_dict", "load",
-    "numeric_keys", "parse_override", "split_key", "sweep_value",
+    "Solver", "Sweep", "Wall", "apply_overrides", "at_sweep_value", "describe_keys",
+    "from_dict", "load", "numeric_keys", "parse_override", "split_key", "sweep_value",
 ]

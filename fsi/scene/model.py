@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from fsi.scene import petsc
 from fsi.scene.fields import SceneError
 from fsi.scene.sections import (
     CONTINUABLE,
@@ -45,6 +46,9 @@ class Scene:
             object.__setattr__(self, "wall", dataclasses.replace(
                 self.wall, youngs_modulus=E, shear_modulus=0.0))
         self._check_wall()
+        problem = petsc.check(self.solver.petsc)
+        if problem:
+            raise SceneError(f"scene key 'solver.petsc' = {self.solver.petsc!r}: {problem}")
         sw = self.sweep
         if sw.parameter:
             if sw.parameter not in numeric_keys():
@@ -121,6 +125,14 @@ def sweep_value(key: str, value: float):
     if f.type == "int" and isinstance(value, float) and value.is_integer():
         return int(value)
     return value
+
+
+def at_sweep_value(scene: Scene, value: float) -> Scene:
+    """The scene at one value of its sweep key, as a single solve (how a sweep of a key that
+    is not continuable runs: a new mesh and a solve from rest per value)."""
+    key = scene.sweep.parameter
+    return apply_overrides(scene, {key: sweep_value(key, value), "sweep.parameter": "",
+                                   "sweep.values": [], "sweep.method": "natural"})
 
 
 def split_key(key: str) -> tuple[str, str]:

@@ -43,6 +43,12 @@ class Scales:
     velocity: float  # m/s
 
 
+def wall_has_pressure(model: str) -> bool:
+    """Neo-Hookean walls are u-pi mixed (pi the pressure of J = 1, or kappa (1 - J));
+    Saint Venant-Kirchhoff is pure displacement, so its scenes carry no pi unknown."""
+    return model == "neo-hookean"
+
+
 def _run_values(scene: Scene, key: str) -> list[float]:
     """Every value key takes during the run (the scene's own and the swept ones)."""
     values = [scene.get(key)]

@@ -206,9 +206,9 @@ def use_iterative(problem, disc, user_options=()) -> None:
     split = {SPLIT_PREFIX + key: value for key, value in SPLIT_OPTIONS.items()}
     set_options(problem, {**OUTER_OPTIONS, **split}, user_options)
     if "pc_type" in user_options:  # the user's own preconditioner, on the FGMRES above
-        problem.snes.setFromOptions()
+        problem.set_from_options()
         return
-    PETSc.Options()[f"{prefix}pc_type"] = "python"  # so that setFromOptions keeps the context
+    problem.options.set("pc_type", "python")  # so that setFromOptions keeps the context
     context = SwappedRowsPC(_Partition(W, disc.mesh, disc.parts, disc.bcs), W,
                             prefix + SPLIT_PREFIX)
     ksp = problem.snes.getKSP()
@@ -216,4 +216,4 @@ def use_iterative(problem, disc, user_options=()) -> None:
     pc.setType("python")
     pc.setPythonContext(context)
     ksp.setFromOptions()
-    problem.snes.setFromOptions()
+    problem.set_from_options()

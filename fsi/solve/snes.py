@@ -18,6 +18,8 @@ from dolfinx import fem
 from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
+from fsi.solve.options import ProblemOptions, petsc_message
+
 log = logging.getLogger(__name__)
 
 DEFAULT_OPTIONS = {
@@ -83,11 +85,16 @@ _PETSC_ERRORS = {55: "out of memory", 56: "operation not supported by this solve
 
 
 class PETScError(RuntimeError):
-    """PETSc itself failed (not Newton): a solver that cannot be set up or run."""
+    """PETSc itself failed (not Newton): a solver that cannot be set up or run. `said` is
+    PETSc's own message (fsi.solve.options.petsc_message), '' if it gave none."""
 
-    def __init__(self, code: int):
-        self.code = code
-        super().__init__(f"PETSc error {code}: {_PETSC_ERRORS.get(code, 'see PETSc docs')}")
+    def __init__(self, code: int, said: str = ""):
+        self.code, self.said = code, said
+        super().__init__(f"PETSc error {code}: {said or _PETSC_ERRORS.get(code, 'see PETSc docs')}")
+
+    @classmethod
+    def of(cls, err: PETSc.Error) -> "PETScError":
+        return cls(err.ierr, petsc_message(err))
 
 
 class SolveError(RuntimeError):
@@ -108,7 +115,9 @@ class NonlinearProblem:
         u: the unknown; holds the initial guess and, after `solve`, the solution.
         bcs: Dirichlet conditions.
         petsc_options_prefix: required, so options of several problems never mix.
-        petsc_options: PETSc options (keys without the prefix) over `DEFAULT_OPTIONS`.
+        petsc_options: PETSc options (keys without the prefix) over `DEFAULT_OPTIONS`; those
+            PETSc does not read by the end of the first solve are named in a warning.
+        options_label: how the caller's user gave petsc_options (named in that warning).
         min_jacobian: optional callable giving min det F of the current `u` (all ranks); a
             Newton step that would make it non-positive is halved until it does not.
         form_compiler_options / jit_options: passed to `fem.form`.
@@ -125,6 +134,7 @@ class NonlinearProblem:
         min_jacobian: Optional[Callable[[], float]] = None,
         form_compiler_options: Optional[dict] = None,
         jit_options: Optional[dict] = None,
+        options_label: str = "petsc_options",
     ):
         if not petsc_options_prefix:
             raise ValueError("petsc_options_prefix is required")
@@ -146,25 +156,31 @@ class NonlinearProblem:
         comm = u.function_space.mesh.comm
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(petsc_options_prefix)
-        opts = PETSc.Options()
         user = dict(petsc_options or {})
+        self.options = ProblemOptions(self, petsc_options_prefix, user, options_label)
         defaults = dict(DEFAULT_OPTIONS)
         if user.get("pc_type", "lu") not in ("lu", "cholesky"):
             # A user's own preconditioner does not inherit the default's MUMPS settings
             # (pc_type = ilu would otherwise ask MUMPS for an ILU and fail).
             for key in DIRECT_ONLY:
                 defaults.pop(key)
-        self._options = {**defaults, **user}
-        for key, value in self._options.items():
-            opts[f"{petsc_options_prefix}{key}"] = value
-        # The options stay in the database under this problem's own prefix: MUMPS reads its
-        # ICNTLs only when the first factorisation is made.
-        self.snes.setFromOptions()
+        for key, value in {**defaults, **user}.items():
+            self.options.set(key, value)
+        # The options stay in the database under this problem's own prefix until its first
+        # solve (MUMPS reads its ICNTLs only when the first factorisation is made).
+        self.set_from_options()
         self.snes.setFunction(self._F, self.b)
         self.snes.setJacobian(self._J, self.A)
         self.snes.setConvergenceHistory()
         if min_jacobian is not None:
             self.snes.setLineSearchPreCheck(self._keep_elements_valid)
+
+    def set_from_options(self) -> None:
+        """SNES (and its KSP and PC) read the options; PETSc refusing them is a PETScError."""
+        try:
+            self.snes.setFromOptions()
+        except PETSc.Error as err:
+            raise PETScError.of(err) from None
 
     def set_tolerances(self, rtol: float, atol: float, max_it: int) -> None:
         self.snes.setTolerances(rtol=rtol, atol=atol, max_it=max_it)
@@ -227,7 +243,9 @@ class NonlinearProblem:
         try:
             self.snes.solve(None, self.x)
         except PETSc.Error as err:
-            raise PETScError(err.ierr) from None
+            raise PETScError.of(err) from None
+        if self.snes.getIterationNumber() > 0:  # a linear solve was set up: all are read
+            self.options.settle(self.u.function_space.mesh.comm)
         self.newton_time += PETSc.Log.getTime() - t0
         reason = self.snes.getConvergedReason()
         name = _reason_name(reason)
@@ -261,5 +279,6 @@ class NonlinearProblem:
         return self.A
 
     def destroy(self) -> None:
+        self.options.remove()
         for obj in (self.snes, self.A, self.b, self.x):
             obj.destroy()

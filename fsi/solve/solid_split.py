@@ -72,14 +72,14 @@ def rigid_body_modes(V: fem.FunctionSpace, dofs: np.ndarray, comm) -> PETSc.Null
 
 def set_options(problem, options: dict, user_options=()) -> None:
     """Put `options` into `problem`'s PETSc options in place of the direct solver's; a key the
-    user set (user_options, the scene's solver.petsc) keeps the user's value."""
-    opts = PETSc.Options()
-    prefix = problem.snes.getOptionsPrefix()
+    user set (user_options, the scene's solver.petsc) keeps the user's value (a MUMPS key
+    of the user's stays too: if nothing reads it, the unused-option warning says so)."""
     for key in DIRECT_ONLY:
-        opts.delValue(f"{prefix}{key}")
+        if key not in user_options:
+            problem.options.drop(key)
     for key, value in options.items():
         if key not in user_options:
-            opts[f"{prefix}{key}"] = value
+            problem.options.set(key, value)
 
 
 def use_iterative(problem, disc, user_options=()) -> None:
@@ -112,4 +112,4 @@ def use_iterative(problem, disc, user_options=()) -> None:
     pc.setType("fieldsplit")
     pc.setFieldSplitIS(*fields.items())
     ksp.setFromOptions()
-    problem.snes.setFromOptions()
+    problem.set_from_options()

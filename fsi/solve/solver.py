@@ -10,12 +10,13 @@ import time
 from dataclasses import dataclass, field
 
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from fsi import discretisation
 from fsi.devices import device_for
 from fsi.discretisation import Coefficients
 from fsi.scene import Scene, SceneError, apply_overrides
-from fsi.solve import coupled_split, solid_split
+from fsi.solve import coupled_split, options, solid_split
 from fsi.solve.continuation import (
     ArclengthControl,
     ContinuationError,
@@ -23,7 +24,7 @@ from fsi.solve.continuation import (
     arclength,
     natural,
 )
-from fsi.solve.snes import NonlinearProblem, SolveReport
+from fsi.solve.snes import NonlinearProblem, PETScError, SolveReport
 
 log = logging.getLogger(__name__)
 
@@ -126,14 +127,21 @@ def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProb
         raise SceneError(f"scene key 'solver.linear_solver' = {s.linear_solver!r} is for "
                          "deformable solid walls (alone, or coupled to a flow); this scene "
                          "has none")
-    problem = NonlinearProblem(
-        disc.residual, disc.state, disc.bcs,
-        petsc_options_prefix=f"fsi{next(_prefix_counter)}_",
-        petsc_options=s.petsc,
-        min_jacobian=disc.min_jacobian_fn(),
-    )
-    if s.linear_solver == "iterative":
-        ITERATIVE[disc.iterative](problem, disc, s.petsc)
+    try:
+        problem = NonlinearProblem(
+            disc.residual, disc.state, disc.bcs,
+            petsc_options_prefix=f"fsi{next(_prefix_counter)}_",
+            petsc_options=s.petsc,
+            min_jacobian=disc.min_jacobian_fn(),
+            options_label="scene key 'solver.petsc'",
+        )
+        if s.linear_solver == "iterative":
+            ITERATIVE[disc.iterative](problem, disc, s.petsc)
+    except (PETScError, PETSc.Error) as err:  # PETSc refused an option at set-up
+        if not s.petsc:
+            raise  # not the user's: a defect here
+        err = err if isinstance(err, PETScError) else PETScError.of(err)
+        raise options.refusal(s.petsc, err, "PETSc cannot set up the solver") from None
     problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
     return problem
 
