@@ -130,9 +130,14 @@ def sweep_time(overrides: dict) -> dict:
 # Other scene families: (name, scene, [(case, overrides)]), errors against the Richardson
 # extrapolation of their three cases (each halving the cell size).
 MEMBRANE_3D = ROOT / "demos" / "membrane_3d.toml"
+TETS = {"mesh.cell_type": "tetrahedron"}
 FAMILIES = [
-    ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS)", MEMBRANE_3D,
-     [(f"3D plane cells {n}", {"mesh.plane_cells": n}) for n in (8, 16, 32)]),
+    ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS, tetrahedra)", MEMBRANE_3D,
+     [(f"3D plane cells {n}", {"mesh.plane_cells": n, **TETS}) for n in (8, 16, 32)]),
+    # The default since 2026-12-15: nested refinement of the graded mesh (2 plane cells).
+    ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS, graded hexahedra)", MEMBRANE_3D,
+     [(f"3D hexahedra, refinement {r}", {"mesh.plane_cells": 2, "mesh.refinement": r})
+      for r in (0, 1, 2)]),
 ]
 
 
@@ -184,7 +189,8 @@ def couette_family(repeats: int) -> dict:
 # rigid-body modes): timed on the two coarser meshes only (83 s at 8 cells; 221 s at 16),
 # errors against the MUMPS family's reference.
 ITERATIVE_3D = [(f"3D plane cells {n}, iterative",
-                 {"mesh.plane_cells": n, "solver.linear_solver": "iterative"}) for n in (4, 8)]
+                 {"mesh.plane_cells": n, "solver.linear_solver": "iterative", **TETS})
+                for n in (4, 8)]
 
 
 def iterative_family(reference: float) -> dict:

@@ -84,13 +84,9 @@ def main(argv=None) -> dict:
     args = p.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     result = measure(args.repeats, args.out)
-    (args.out / "command_time.json").write_text(json.dumps(result, indent=2) + "\n")
-    text = table(result)
-    print(text)
-    if args.docs:
-        from fsi.report.scripts import replace_generated
+    from fsi.report.scripts import publish
 
-        replace_generated(args.docs, "command-time", text)
+    publish(result, table(result), args.out / "command_time.json", args.docs, "command-time")
     return result
 
 

@@ -29,7 +29,7 @@ fig5a = load_script(ROOT / "demos" / "fig5a_width.py")
 
 # %%
 out = ROOT / "results" / "notebook_fig5a"
-kw = {"plane_cells": 6, "widths": (0.5e-3, 3e-3)} if COARSE else {}
+kw = {"plane_cells": 3, "widths": (0.5e-3, 3e-3)} if COARSE else {}
 result = fig5a.main(out=str(out), **kw)
 display(Image(filename=str(out / "fig5a.png")))
 

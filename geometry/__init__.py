@@ -9,7 +9,7 @@ from geometry.channel2d import (
 )
 from geometry.channel3d import build_channel_3d
 from geometry.couette2d import build_couette_2d
-from geometry.membrane3d import build_membrane_3d
+from geometry.membrane3d import build_membrane_3d, build_membrane_3d_hex
 from geometry.mesh_file import MeshFileError, read_mesh_file, roles_present
 from geometry.meshing import MeshResult, exporting
 from geometry.turek_hron import TurekHronDims, TurekHronSizing, build_turek_hron
@@ -26,6 +26,7 @@ __all__ = [
     "build_channel_3d",
     "build_couette_2d",
     "build_membrane_3d",
+    "build_membrane_3d_hex",
     "build_straight_channel_2d",
     "build_turek_hron",
     "exporting",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 from dataclasses import dataclass
 from typing import Iterator
 
@@ -74,3 +75,39 @@ def to_dolfinx(model: gmsh.model, comm: MPI.Comm, gdim: int) -> MeshResult:
     msh.topology.create_connectivity(tdim, tdim)
     msh.topology.create_connectivity(tdim - 1, tdim)
     return MeshResult(msh, cell_tags, facet_tags)
+
+
+def graded_fractions(length: float, h: float, h_edge: float, ratio: float = 1.25) -> list[float]:
+    """Node positions (cumulative fractions of `length`) of a 1D grading symmetric about the
+    middle: cells of size h_edge at both ends growing by `ratio` per cell up to h, uniform
+    (at most h) between, and a node at the middle (a centreline for the profile)."""
+    half = length / 2
+    sizes, s, total = [], min(h_edge, h), 0.0
+    while s < h and total + s < half:
+        sizes.append(s)
+        total += s
+        s *= ratio
+    rest = half - total
+    if rest < h and sizes:  # no room for a full cell: stretch the graded ones to fill it
+        sizes = [x * half / total for x in sizes]
+    else:
+        n_mid = max(1, math.ceil(rest / h - 1e-9))
+        sizes += [rest / n_mid] * n_mid
+    full = sizes + sizes[::-1]
+    run, out = 0.0, []
+    for size in full:
+        run += size
+        out.append(run / (2 * half))
+    out[-1] = 1.0
+    return out
+
+
+def subdivided(fractions: list[float], times: int) -> list[float]:
+    """The same nodes with every cell split into 2**times equal cells: refinement that keeps
+    a graded mesh's shape, so that a sequence of them is nested."""
+    out, start = [], 0.0
+    n = 2**times
+    for end in fractions:
+        out += [start + (end - start) * (k + 1) / n for k in range(n)]
+        start = end
+    return out

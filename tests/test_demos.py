@@ -32,7 +32,7 @@ def test_fig7_pressure_flow(shared_tmp):
 
 def test_fig5a_width(shared_tmp):
     fig5a = load_demo("fig5a_width")
-    r = fig5a.main(out=str(shared_tmp / "fig5a"), plane_cells=6, widths=(0.5e-3, 3e-3))
+    r = fig5a.main(out=str(shared_tmp / "fig5a"), plane_cells=3, widths=(0.5e-3, 3e-3))
     narrow, wide = (r["three_d_m"][f"{W:g}"] for W in (0.5e-3, 3e-3))
     for k in range(len(r["pressures_Pa"])):
         assert narrow[k] < wide[k] < 1.05 * r["two_d_m"][k]

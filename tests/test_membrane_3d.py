@@ -2,6 +2,7 @@
 approach to the 2D plane-strain model for a wide membrane, and 1 against 2 ranks."""
 
 import json
+import math
 import subprocess
 
 import pytest
@@ -23,32 +24,61 @@ def deflection(path=DEMO, **overrides):
     return observables(solver.disc)["max_deflection"]
 
 
-def test_thin_clamped_square_plate_matches_plate_theory():
-    """w_max = alpha q a^4 / D, alpha = 0.00126532 (b/a = 1), small deflection (w = t/20)."""
-    E, nu, t, a = 2e6, 0.3, 20e-6, 1e-3
+def plate_coefficient(nu, **mesh):
+    """alpha = w_max D / (q a^4) of a thin clamped square plate (t/a = 0.02) at small
+    deflection (w = t/20), which Kirchhoff theory gives as 0.00126532."""
+    E, t, a, alpha = 2e6, 20e-6, 1e-3, 0.00126532
     D = E * t**3 / (12 * (1 - nu**2))
-    alpha = 0.00126532
     q = 0.05 * t * D / (alpha * a**4)
     w = deflection(**{"geometry.t": t, "geometry.W": a, "wall.poisson_ratio": nu,
-                      "load.external_pressure": q, "mesh.plane_cells": 16})
-    assert w == pytest.approx(alpha * q * a**4 / D, rel=0.02)
+                      "wall.youngs_modulus": E, "load.external_pressure": q, **mesh})
+    return w * D / (q * a**4)
 
 
-def test_wide_membrane_approaches_the_plane_strain_model():
-    """At W = 4L the 3D centre deflection is within 5 % of the 2D (infinitely wide) one."""
+def test_thin_clamped_square_plate_matches_plate_theory():
+    """w_max = alpha q a^4 / D, alpha = 0.00126532 (b/a = 1), small deflection (w = t/20)."""
+    assert plate_coefficient(0.3, **{"mesh.plane_cells": 8}) == pytest.approx(0.00126532,
+                                                                              rel=0.02)
+
+
+@pytest.mark.parametrize("nu, rate", [(0.495, 1.7), (0.5, 1.4)])
+def test_graded_hexahedra_converge_near_incompressibility(nu, rate):
+    """Nested refinement of the graded hexahedral plate (2 plane cells, edge factor 8):
+    measured errors against plate theory -4.50, -1.28, -0.31 % at nu = 0.495 and -5.89,
+    -2.08, -0.71 % at nu = 0.5 (Richardson orders 1.73 and 1.46, the 3D limits +0.11 % and
+    +0.07 % above plate theory); P2 tetrahedra converge at order 1.2-1.3. On these coarse
+    meshes the error against plate theory is 40x the model's own offset."""
+    errors = [abs(plate_coefficient(nu, **{"mesh.plane_cells": 2, "mesh.refinement": r})
+                  / 0.00126532 - 1) for r in (0, 1)]
+    assert math.log2(errors[0] / errors[1]) > rate
+    assert errors[1] < 0.025
+
+
+def test_wide_membrane_matches_the_plane_strain_model():
+    """At W = 6L the 3D centre deflection is the 2D (infinitely wide) one; measured -0.24 %
+    on this coarse mesh (4 plane cells), -0.11 % at the default 16 (docs/performance.md).
+    A narrow membrane is held by its short side instead."""
     common = {"wall.youngs_modulus": 2e6, "wall.poisson_ratio": 0.495,
               "load.external_pressure": 10e3}
-    d3 = deflection(**common, **{"geometry.W": 4e-3, "mesh.plane_cells": 8})
+    d3 = deflection(**common, **{"geometry.W": 6e-3, "mesh.plane_cells": 4})
     d2 = deflection(ROOT / "demos" / "microchannel_2d.toml", **common,
-                    **{"fluid.inlet_velocity": 0.0})
-    assert d3 == pytest.approx(d2, rel=0.05)
+                    **{"fluid.inlet_velocity": 0.0, "mesh.refinement": 1})
+    assert d3 == pytest.approx(d2, rel=0.005)
     narrow = deflection(**common, **{"geometry.W": 0.5e-3, "mesh.plane_cells": 8})
     assert narrow < 0.5 * d2  # the short side takes over
 
 
+def test_tetrahedra_remain_available():
+    """mesh.cell_type = 'tetrahedron' is the earlier discretisation (same plate, within 5 %)."""
+    tets = plate_coefficient(0.495, **{"mesh.plane_cells": 16, "mesh.cell_type": "tetrahedron"})
+    assert tets == pytest.approx(0.00126532, rel=0.05)
+    assert abs(tets / 0.00126532 - 1) > abs(
+        plate_coefficient(0.495, **{"mesh.plane_cells": 8}) / 0.00126532 - 1)
+
+
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
 def test_3d_one_and_two_ranks_agree(shared_tmp):
-    sets = ["--set", "mesh.plane_cells=6", "--set", "geometry.W=1e-3"]
+    sets = ["--set", "mesh.plane_cells=3", "--set", "geometry.W=1e-3"]
     results = {}
     for n in (1, 2):
         out = shared_tmp / f"n{n}"
@@ -66,8 +96,10 @@ def test_3d_device_refuses_flow():
 
 
 def test_iterative_solver_matches_the_direct_one():
-    """FGMRES + Schur field split with AMG (rigid-body near-nullspace) on the u-pi system."""
-    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 6}
+    """FGMRES + Schur field split with AMG (rigid-body near-nullspace) on the u-pi system.
+    On tetrahedra: on the graded hexahedra it needs about twice the Krylov iterations (1279
+    against 662 at 3 plane cells, measured), which this split is not built for."""
+    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 6, "mesh.cell_type": "tetrahedron"}
     direct = deflection(**coarse)
     iterative = deflection(**coarse, **{"solver.linear_solver": "iterative"})
     assert iterative == pytest.approx(direct, rel=1e-6)
@@ -94,7 +126,7 @@ def test_scene_petsc_options_tune_the_iterative_solver():
 def test_weight_bends_the_plate_like_the_same_pressure():
     """load.gravity acts along -z on the wall's mass: a thin plate under its weight rho g t
     deflects as under an external pressure of that size (surface against body load)."""
-    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 6, "wall.density": 1000.0}
+    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 3, "wall.density": 1000.0}
     q = 100.0
     g = q / (1000.0 * scenes.load(DEMO).geometry.t)
     weight = deflection(**coarse, **{"load.external_pressure": 0.0, "load.gravity": g})
@@ -110,6 +142,6 @@ def test_own_preconditioner_does_not_inherit_the_direct_defaults():
            {"pc_type": "bjacobi", "sub_pc_type": "ilu", "sub_pc_factor_levels": 2})
     krylov = {"ksp_type": "gmres", "ksp_rtol": 1e-12, "ksp_max_it": 2000,
               "ksp_gmres_restart": 200, **ilu}
-    common = {"mesh.plane_cells": 3, "mesh.membrane_cells": 1}
+    common = {"mesh.plane_cells": 3, "mesh.membrane_cells": 1, "mesh.cell_type": "tetrahedron"}
     assert deflection(**common, **{"solver.petsc": krylov}) == pytest.approx(
         deflection(**common), rel=1e-6)

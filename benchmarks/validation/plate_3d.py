@@ -37,8 +37,11 @@ def run(out: Path, quick: bool) -> CaseResult:
         if len(coefficient) == 3:  # from the changes between meshes: the plate theory the
             c0, c1, c2 = coefficient  # errors are measured against is itself off by O((t/a)^2)
             rates.append(math.log2(abs(c1 - c0) / abs(c2 - c1)))
-    text = ("Error of alpha against the in-plane cells across the short side a (two layers of "
-            "P2 tetrahedra through t):\n\n| b/a | " + " | ".join(str(m) for m in meshes)
+    text = ("Error of alpha against the in-plane cells across the short side a (the default "
+            "discretisation: two layers of Q2/Q1 hexahedra through t, graded toward the "
+            "clamped edges, edge factor 8; this family is not nested, so its orders are "
+            "indicative, and at nu = 0.3 the 3D plate itself lies about +0.4 % above plate "
+            "theory, which leaves out its shear):\n\n| b/a | " + " | ".join(str(m) for m in meshes)
             + " |\n|---|" + "---|" * len(meshes) + "\n" + "\n".join(lines))
     return CaseResult("3D clamped plate, small deflection", checks, text,
                       rate=", ".join(f"{r:.2f}" for r in rates))

@@ -3,21 +3,62 @@ top, no fluid."""
 
 from __future__ import annotations
 
+import math
+
 from mpi4py import MPI
 
 from fsi.devices.base import Device, Domain, scaled_dims, size_factor
+from fsi.devices.sizes import TETS_PER_PRISM, Cells, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
-from geometry import Marker, build_membrane_3d
+from geometry import Marker, build_membrane_3d, build_membrane_3d_hex
+
+# build_membrane_3d_hex's default: the longer side's cells at most this many times h.
+LONG_ASPECT = 4.0
 
 
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
+    """mesh.plane_cells across the shorter side, mesh.membrane_cells layers through t; with
+    hexahedra the cells shrink mesh.edge_factor times toward the clamped edges."""
     g, m, s = scene.geometry, scene.mesh, scales.length
     dims = scaled_dims(scene, scales)
-    mesh = build_membrane_3d(dims.L, g.W / s, dims.t,
-                             min(g.L, g.W) / s / m.plane_cells * size_factor(scene),
-                             m.membrane_cells * 2**m.refinement, comm)
+    h = min(g.L, g.W) / s / m.plane_cells
+    if m.cell_type == "hexahedron":  # refinement splits the graded mesh's cells: nested
+        mesh = build_membrane_3d_hex(dims.L, g.W / s, dims.t, h, h / m.edge_factor,
+                                     m.membrane_cells, m.refinement, comm=comm)
+    else:
+        mesh = build_membrane_3d(dims.L, g.W / s, dims.t, h * size_factor(scene),
+                                 m.membrane_cells * 2**m.refinement, comm)
     return Domain(DEVICE, dims, mesh)
+
+
+def _graded_cells(length: float, h: float, h_edge: float, ratio: float = 1.25) -> float:
+    """Cells along a side of build_membrane_3d_hex's plan: from h_edge at both ends growing
+    by `ratio` a cell (a geometric series, 1/(ratio - 1) (h - h_edge) long) to h between."""
+    half = length / 2
+    graded = min(half, (h - h_edge) / (ratio - 1.0)) if h > h_edge else 0.0
+    n = math.log(1.0 + (ratio - 1.0) * graded / h_edge) / math.log(ratio)
+    return 2 * (n + max(half - graded, 0.0) / h)
+
+
+def cells(scene: Scene) -> Cells:
+    """The plate's cells: its plan's (uniform triangles, or hexahedra graded toward the
+    clamped edges, the longer side's cells up to LONG_ASPECT times longer) times the layers
+    through t; three tetrahedra a prism."""
+    g, m = scene.geometry, scene.mesh
+    L, W, t = g.L / g.H, g.W / g.H, g.t / g.H
+    h = min(L, W) / m.plane_cells
+    layers = m.membrane_cells * 2**m.refinement
+    if m.cell_type == "hexahedron":
+        short, long_ = min(L, W), max(L, W)
+        plan = (_graded_cells(short, h, h / m.edge_factor)
+                * _graded_cells(long_, h * min(LONG_ASPECT, long_ / short), h / m.edge_factor)
+                * 4**m.refinement)
+        return Cells(fluid=0.0, solid=plan * layers, kind="hexahedron",
+                     smallest=min(h / m.edge_factor / 2**m.refinement, t / layers) / max(L, W))
+    h *= size_factor(scene)
+    return Cells(fluid=0.0, solid=triangles(L * W, h) * layers * TETS_PER_PRISM,
+                 kind="tetrahedron", smallest=min(h, t / layers) / max(L, W))
 
 
 DEVICE = Device(
@@ -26,8 +67,9 @@ DEVICE = Device(
     build=build,
     # H is the length scale of the scaled units (and of min_gap).
     geometry_keys=("H", "L", "t", "W"),
-    mesh_keys=("plane_cells",),
+    mesh_keys=("plane_cells", "cell_type", "edge_factor"),
     roles=(Marker.SOLID, Marker.INTERFACE, Marker.CLAMP, Marker.TOP),
     fluid=False,
     wall_models=("neo-hookean", "saint-venant-kirchhoff"),
+    cells=cells,
 )

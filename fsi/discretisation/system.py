@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Optional
 
+import basix
 import numpy as np
 import ufl
 from dolfinx import fem
@@ -63,10 +64,9 @@ class Discretisation:
         F = ufl.Identity(d) + ufl.grad(self.displacement)
         J = ufl.det(F)
         quality = d * abs(J) ** (2.0 / d) / ufl.inner(F, F)
-        points = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1 / 3, 1 / 3]])
-        if d == 3:
-            points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0.25, 0.25, 0.25]],
-                              dtype=float)
+        # The reference cell's vertices and its centroid.
+        vertices = basix.geometry(msh.basix_cell())
+        points = np.vstack([vertices, vertices.mean(axis=0)])
         expr = fem.Expression(ufl.as_vector([J, quality]), points)
         cmap = msh.topology.index_map(msh.topology.dim)
         cells = np.arange(cmap.size_local, dtype=np.int32)

@@ -35,3 +35,14 @@ def replace_generated(path: Path, name: str, text: str) -> None:
         raise ValueError(f"{path} has no {begin} ... {end} block to replace")
     tail = rest.partition(end)[2]
     path.write_text(f"{head}{begin}\n{text}\n{end}{tail}")
+
+
+def publish(result: dict, text: str, json_path: Path, docs: Path | None, block: str) -> None:
+    """A benchmark's ending: its JSON written, its table printed and, given a docs file, put
+    in that file's generated `block`."""
+    import json
+
+    Path(json_path).write_text(json.dumps(result, indent=2) + "\n")
+    print(text)
+    if docs:
+        replace_generated(docs, block, text)

@@ -111,6 +111,19 @@ class Mesh:
                              "shorter side, in its plane (membrane_cells is the number of "
                              "layers through t); channel-3d's ends have cells twice as large",
                              positive)
+    # Measured on the clamped square plate (t/a = 0.02, nu = 0.495, small deflection):
+    # tetrahedra converge at order 1 (-4.3 % at 16 plane cells, 21k dofs); graded hexahedra
+    # at order ~2 (-0.43 % at 8 plane cells and edge_factor 8, 22k dofs; -0.11 % at 16,
+    # 51k dofs; docs/performance.md, 3D thin walls).
+    cell_type: str = param(
+        "hexahedron", "-", "membrane-3d: 'hexahedron' (structured Q2/Q1 hexahedra graded "
+        "toward the clamped edges, mesh.edge_factor) or 'tetrahedron' (P2/P1 on a uniform "
+        "triangulation extruded through t)", one_of("hexahedron", "tetrahedron"),
+    )
+    edge_factor: float = param(
+        8.0, "-", "membrane-3d hexahedra: plane cell size / cell size at the clamped edges "
+        "(cells grow by 1.25 a cell away from them)", positive,
+    )
     half_width: bool = param(
         True, "-", "channel-3d: mesh the half y >= 0 of the (mirror-symmetric) device, with "
         "symmetry conditions on y = 0; false meshes the whole width",
