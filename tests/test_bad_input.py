@@ -231,6 +231,8 @@ SIZE_KEYS = [
     ("channel_3d.toml", "mesh.plane_cells", 10**5),
     ("channel_3d.toml", "mesh.fluid_cells", 10**9),
     ("channel_3d.toml", "mesh.refinement", 9),
+    ("membrane_3d.toml", "mesh.plane_cells", 10**6),
+    ("membrane_3d.toml", "mesh.membrane_cells", 10**11),
     ("turek_fsi1.toml", "mesh.membrane_cells", 10**8),
     ("couette_layer.toml", "mesh.refinement", 14),
 ]

@@ -17,6 +17,7 @@ from conftest import ROOT
     ("microchannel_2d.toml", ["wall.model=rigid"]),
     ("microchannel_2d.toml", ["fluid.inlet_velocity=0"]),
     ("channel_3d.toml", []),
+    ("membrane_3d.toml", ["mesh.plane_cells=8"]),
     ("couette_layer.toml", []),
     ("turek_csm1.toml", []),
 ])
