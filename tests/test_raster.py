@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+from mpi4py import MPI
 
 from fsi.report import raster
 
@@ -61,6 +62,8 @@ def test_tick_labels_have_no_negative_zero():
     assert raster.tick_label(-0.4, 0.2) == "−0.4"
 
 
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own process: a child "
+                    "that initialises MPI inside an MPI rank breaks the rank's MPI")
 def test_drawing_a_run_folder_imports_no_matplotlib(tmp_path):
     """`fsi plot` (and so every `fsi run`) draws without matplotlib."""
     folder = tmp_path / "run"
