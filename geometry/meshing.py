@@ -77,10 +77,17 @@ def to_dolfinx(model: gmsh.model, comm: MPI.Comm, gdim: int) -> MeshResult:
     return MeshResult(msh, cell_tags, facet_tags)
 
 
-def graded_fractions(length: float, h: float, h_edge: float, ratio: float = 1.25) -> list[float]:
+# Growth of a graded mesh's cells away from the edge they are refined toward.
+GRADING_RATIO = 1.25
+
+
+def graded_fractions(length: float, h: float, h_edge: float,
+                     ratio: float = GRADING_RATIO) -> list[float]:
     """Node positions (cumulative fractions of `length`) of a 1D grading symmetric about the
     middle: cells of size h_edge at both ends growing by `ratio` per cell up to h, uniform
-    (at most h) between, and a node at the middle (a centreline for the profile)."""
+    (at most h) between, and a node at the middle (a centreline for the profile). Where less
+    than h is left at the middle, the graded cells are stretched to fill it instead (an edge
+    cell somewhat larger than h_edge, never a sliver in the middle)."""
     half = length / 2
     sizes, s, total = [], min(h_edge, h), 0.0
     while s < h and total + s < half:

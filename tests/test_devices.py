@@ -35,3 +35,36 @@ def test_mesh_carries_the_declared_roles(name):
     local = np.concatenate([domain.mesh.cell_tags.values, domain.mesh.facet_tags.values])
     present = set().union(*MPI.COMM_WORLD.allgather({int(v) for v in local}))
     assert present == {int(role) for role in device.roles}
+
+
+def plate_nodes(**mesh):
+    """The x and z coordinates of the membrane-3d plate's nodes (scaled), from every rank."""
+    scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / "membrane_3d.toml"), {
+        "geometry.W": 1e-3, "mesh.membrane_cells": 1, **mesh})
+    device = device_for(scene)
+    scales = device.scales(scene, device.physics(scene))
+    x = device.build(scene, scales, MPI.COMM_WORLD).mesh.mesh.geometry.x
+    gathered = np.concatenate(MPI.COMM_WORLD.allgather(x))
+    return (np.unique(np.round(gathered[:, 0], 9)), np.unique(np.round(gathered[:, 2], 9)),
+            scene.geometry.L / scales.length)
+
+
+@pytest.mark.parametrize("edge_factor", [4.0, 8.0])
+def test_membrane_hexahedra_are_graded_toward_the_clamped_edges(edge_factor):
+    """At 16 plane cells the cells at x = -L/2 are h / edge_factor across (h = L / 16) and
+    grow to about h in the middle. (On coarse meshes the graded cells fill the half before
+    reaching h and are stretched to it: the edge cell is then up to 1.4 h / edge_factor.)"""
+    xs, _, L = plate_nodes(**{"mesh.plane_cells": 16, "mesh.edge_factor": edge_factor})
+    h = L / 16
+    assert xs[1] - xs[0] == pytest.approx(h / edge_factor, rel=1e-6)
+    assert 0.95 * h < np.max(np.diff(xs)) <= h * (1 + 1e-9)
+
+
+def test_membrane_refinement_splits_every_cell():
+    """mesh.refinement = 1 halves every cell of the graded mesh and doubles the layers: the
+    refined meshes are nested."""
+    coarse_x, coarse_z, _ = plate_nodes(**{"mesh.plane_cells": 4})
+    fine_x, fine_z, _ = plate_nodes(**{"mesh.plane_cells": 4, "mesh.refinement": 1})
+    assert len(fine_x) == 2 * len(coarse_x) - 1 and len(fine_z) == 2 * len(coarse_z) - 1
+    assert np.allclose(fine_x[::2], coarse_x, atol=1e-8)
+    assert np.allclose(fine_z[::2], coarse_z, atol=1e-8)

@@ -12,8 +12,9 @@ from fsi.devices.sizes import TETS_PER_PRISM, Cells, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
 from geometry import Marker, build_membrane_3d, build_membrane_3d_hex
+from geometry.meshing import GRADING_RATIO
 
-# build_membrane_3d_hex's default: the longer side's cells at most this many times h.
+# The longer side's cells are at most this many times h (its middle varies slowly).
 LONG_ASPECT = 4.0
 
 
@@ -25,16 +26,20 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     h = min(g.L, g.W) / s / m.plane_cells
     if m.cell_type == "hexahedron":  # refinement splits the graded mesh's cells: nested
         mesh = build_membrane_3d_hex(dims.L, g.W / s, dims.t, h, h / m.edge_factor,
-                                     m.membrane_cells, m.refinement, comm=comm)
+                                     m.membrane_cells, m.refinement, LONG_ASPECT,
+                                     comm=comm)
     else:
         mesh = build_membrane_3d(dims.L, g.W / s, dims.t, h * size_factor(scene),
                                  m.membrane_cells * 2**m.refinement, comm)
     return Domain(DEVICE, dims, mesh)
 
 
-def _graded_cells(length: float, h: float, h_edge: float, ratio: float = 1.25) -> float:
+def _graded_cells(length: float, h: float, h_edge: float,
+                  ratio: float = GRADING_RATIO) -> float:
     """Cells along a side of build_membrane_3d_hex's plan: from h_edge at both ends growing
-    by `ratio` a cell (a geometric series, 1/(ratio - 1) (h - h_edge) long) to h between."""
+    by `ratio` a cell (a geometric series, 1/(ratio - 1) (h - h_edge) long) to h between.
+    Counted in closed form, not by graded_fractions, which would list every cell of a size
+    about to be refused."""
     half = length / 2
     graded = min(half, (h - h_edge) / (ratio - 1.0)) if h > h_edge else 0.0
     n = math.log(1.0 + (ratio - 1.0) * graded / h_edge) / math.log(ratio)
