@@ -14,6 +14,8 @@ from pathlib import Path
 
 from mpi4py import MPI
 
+from fsi.accuracy import target
+from fsi.accuracy.estimate import describe, estimate
 from fsi.devices import device_for
 from fsi.report.observables import headline, membrane_profile, observables
 from fsi.report.output import Results, scene_toml
@@ -46,15 +48,40 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
 
     A sweep of a continuable key (`fsi.scene.CONTINUABLE`) is one continuation; a sweep of any
     other numeric key (a length, a mesh setting) rebuilds mesh and forms for every value and
-    solves each from rest.
+    solves each from rest. The summary carries the discretisation error estimate
+    (fsi.accuracy.estimate); with solver.target_error the mesh is refined until it is met.
     """
     t_start = time.perf_counter()
     device_for(scene)  # a scene its device cannot run is refused before anything is written
-    sw = scene.sweep
-    rows = completed_rows(scene, Path(out_dir)) if resume else []
+    target.check(scene)
     if resume and _finished(Path(out_dir)):
         log.info("nothing to resume: the run in %s is complete", out_dir)
         return json.loads((Path(out_dir) / "summary.json").read_text())
+    rows = completed_rows(scene, Path(out_dir)) if resume else []
+    if not scene.solver.target_error:
+        final, solver, _ = _run_level(scene, Path(out_dir), comm, write_fields, rows, t_start)
+    else:
+        final, solver = target.refine(
+            scene, lambda s, previous, initial: _run_level(
+                s, Path(out_dir), comm, write_fields, rows if s is scene else [], t_start,
+                previous, initial),
+            t_start)
+        Results(out_dir, comm).write_json("summary.json", final)
+    if render:
+        from fsi.report.render import render as render_pictures  # pyvista only when asked for
+
+        render_pictures(solver.disc, Path(out_dir))
+        comm.barrier()
+    return final
+
+
+def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, rows: list,
+               t_start: float, previous: list | None = None, initial=None):
+    """run() on one mesh: (the summary, the last solver, the rows). `rows` are the values a
+    resumed sweep finished; `previous` the rows of the same scene on a mesh with every cell
+    twice as large (target_error's last level), which the error estimate then uses, and
+    `initial` that level's solution (a single solve's first guess)."""
+    sw = scene.sweep
     results = Results(out_dir, comm)
     results.write_text("scene.toml", scene_toml(scene.to_dict()))
     values = list(sw.values[len(rows):])
@@ -133,7 +160,7 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
 
     try:
         if not sw.parameter:
-            timed(solvers[0], on_value)
+            timed(solvers[0], on_value, initial=initial)
         elif rebuild:
             for k, value in enumerate(values):
                 if k > 0:
@@ -160,14 +187,18 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         if comm.rank == 0:
             plot_results(results.dir)
         totals["output"] += time.perf_counter() - t0
-    final = summary(converged=True)
+    run_time = totals["build"] + totals["solve"]
+    t0 = time.perf_counter()
+    dim = solvers[-1].disc.mesh.mesh.geometry.dim
+    est = estimate(scene, rows, comm, run_time, dim, solvers[-1].dofs, previous,
+                   state=solvers[-1].disc.state)
+    log.info("%s", describe(est))
+    if sw.parameter and est["status"] == "done":
+        results.write_rows("sweep.csv", rows)  # now with the error_<quantity> columns
+    final = summary(converged=True, error_estimate=est,
+                    estimate_time_s=time.perf_counter() - t0)
     results.write_json("summary.json", final)
-    if render:
-        from fsi.report.render import render as render_pictures  # pyvista only when asked for
-
-        render_pictures(solvers[-1].disc, results.dir)
-        comm.barrier()
-    return final
+    return final, solvers[-1], rows
 
 
 def completed_rows(scene: Scene, out_dir: Path) -> list[dict]:

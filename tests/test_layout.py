@@ -21,8 +21,10 @@ ALLOWED = {
     "discretisation": {"scene", "fem", "devices", "theory"},
     "solve": {"scene", "fem", "devices", "discretisation", "theory"},
     "report": {"scene", "fem", "discretisation", "theory"},
+    # How good a result is: solves again (estimate, target, fit) and reads the observables.
+    "accuracy": {"scene", "fem", "devices", "discretisation", "solve", "report", "theory"},
     "top": {"theory", "analysis", "scene", "fem", "devices", "discretisation", "solve",
-            "report"},
+            "report", "accuracy"},
 }
 
 

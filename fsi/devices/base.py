@@ -78,6 +78,14 @@ class Device:
     # one too large is refused before gmsh runs); None where that is unknown (a user's file).
     cells: Optional[Callable[[Scene], object]] = None
     why_fixed: str = ""  # said when a geometry key it does not read is given
+    # The order at which its observables converge when every cell size is halved (measured
+    # by benchmarks/error_estimate.py): the error estimate's Richardson factor. A callable
+    # takes the scene (an order that depends on, say, the cell type).
+    order: float | Callable[[Scene], float] = 1.0
+    coarsens: bool = True  # its mesh can be made with every cell twice as large
+
+    def convergence_order(self, scene: Scene) -> float:
+        return self.order(scene) if callable(self.order) else self.order
 
     def length_scale(self, scene: Scene) -> float:
         return scene.geometry.H if self.length is None else self.length(scene)

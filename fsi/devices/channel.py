@@ -80,4 +80,7 @@ DEVICE = Device(
     roles=ROLES,
     wall_models=("neo-hookean", "saint-venant-kirchhoff", "membrane", "beam", "rigid"),
     cells=cells,
+    # Halving every cell of the paper scene (m1 f1 -> m2 -> m4 -> m8, corner factor 8):
+    # max deflection and pressure drop both converge at 1.5 (docs/error_estimate.md).
+    order=1.5,
 )

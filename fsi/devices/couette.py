@@ -87,4 +87,7 @@ DEVICE = Device(
     wall_models=("neo-hookean", "saint-venant-kirchhoff"),
     conditions=conditions,
     cells=cells,
+    # The layer's simple shear and the Couette flow are in the P2 spaces: two meshes agree
+    # to rounding, and the estimate is ~0 whatever the order.
+    order=2.0,
 )

@@ -77,4 +77,7 @@ DEVICE = Device(
     fluid=False,
     wall_models=("neo-hookean", "saint-venant-kirchhoff"),
     cells=cells,
+    # Graded Q2 hexahedra: order 2.0 on the 1 mm square membrane (docs/error_estimate.md;
+    # the clamped plate's nested family 1.5-1.7); P2 tetrahedra: 1.0 (docs/performance.md).
+    order=lambda scene: 2.0 if scene.mesh.cell_type == "hexahedron" else 1.0,
 )

@@ -64,4 +64,5 @@ DEVICE = Device(
     roles=(Marker.FLUID, Marker.SOLID, Marker.INLET, Marker.OUTLET, Marker.WALL,
            Marker.OBSTACLE, Marker.INTERFACE, Marker.CLAMP, Marker.TOP),
     check=check,
+    coarsens=False,  # the file fixes the mesh
 )

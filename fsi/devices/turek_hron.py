@@ -66,4 +66,7 @@ DEVICE = Device(
     length=lambda scene: LENGTH,
     why_fixed=" (its dimensions are the benchmark's)",
     cells=cells,
+    # Drag converges at 2.0-2.9 (CFD2, FSI1); the flag's displacement and the lift less
+    # regularly (docs/error_estimate.md): 2 is the family's typical order.
+    order=2.0,
 )

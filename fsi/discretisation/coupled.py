@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ufl
 from dolfinx import fem
+from petsc4py import PETSc
 
 from forms import fluid, loads, mesh_motion, solid
 from fsi.discretisation import walls
@@ -93,10 +94,12 @@ def fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n, p_unit=1.0):
 def mesh_motion_rows(u, phi, msh, scene, domain, dx):
     """The pseudo-solid extension of the wall's displacement into the fluid (on dx), weighted
     by solver.mesh_weight times the wall's cell area."""
-    area = reference_cell_area(scene, domain)
-    k = scene.solver.mesh_weight * area * mesh_motion.jacobian_stiffening(
-        msh, area, scene.solver.stiffening
-    )
+    # Constants, not literals: the forms then do not depend on the mesh's resolution, and
+    # a finer or coarser mesh of the same scene (a refinement sweep, the error estimate's
+    # coarse solve) reuses the compiled forms instead of spending ~2 s in the JIT.
+    area = fem.Constant(msh, PETSc.ScalarType(reference_cell_area(scene, domain)))
+    weight = fem.Constant(msh, PETSc.ScalarType(scene.solver.mesh_weight))
+    k = weight * area * mesh_motion.jacobian_stiffening(msh, area, scene.solver.stiffening)
     law = scene.solver.mesh_motion
     if law == "hyperelastic":
         return mesh_motion.hyperelastic(u, phi, k, MESH_POISSON_RATIO, dx)

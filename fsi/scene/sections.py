@@ -173,6 +173,17 @@ class Solver:
         one_of("direct", "iterative"),
     )
     petsc: dict = param({}, "-", "extra PETSc options, PETSc's own keys (e.g. snes_monitor)")
+    error_estimate: str = param(
+        "auto", "-", "discretisation error estimate of every reported quantity in "
+        "summary.json: 'on' (the scene solved again with every cell twice as large, "
+        "Richardson with the device's measured order), 'off', or 'auto' (on where that is "
+        "predicted to cost at most 30 % of the run)", one_of("auto", "on", "off"),
+    )
+    target_error: float = param(
+        0.0, "-", "relative discretisation error every estimated quantity must meet (e.g. "
+        "1e-3): the mesh is refined (mesh.refinement + 1 at a time) and the scene re-solved "
+        "until the estimate says so; 0 = off", non_negative,
+    )
 
 
 @section

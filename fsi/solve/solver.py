@@ -15,6 +15,7 @@ from petsc4py import PETSc
 from fsi import discretisation
 from fsi.devices import device_for
 from fsi.discretisation import Coefficients
+from fsi.fem.transfer import interpolate_state
 from fsi.scene import Scene, SceneError, apply_overrides
 from fsi.solve import coupled_split, options, solid_split
 from fsi.solve.continuation import (
@@ -217,13 +218,16 @@ def _continue(solver: Solver, system: "ParameterSystem", start: float, targets: 
 
 
 def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None,
-                report_first: bool = True) -> None:
+                report_first: bool = True, initial=None) -> None:
     """Load from rest to the scene (or to the first of `values`, default the sweep's), then
     sweep through the rest of them.
 
     on_value(value, report, newton_iterations) is called at the scene and at every sweep
     value (at every step for arclength); value is None for a single solve. With
     report_first=False the first value is solved but not reported (a resumed sweep).
+    `initial`: a state of this scene's first value on another mesh of the same domain (a
+    finer or coarser one); Newton starts from it at the full load, and from rest with the
+    load ramp if that fails.
     """
     scene, c = solver.scene, solver.disc.coefficients
     sw = scene.sweep
@@ -232,12 +236,14 @@ def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None
                           max_retries=scene.solver.max_retries)
     if sw.parameter:
         c.set(sw.parameter, values[0])
-    c.set("ramp", 0.0)
-    solver.disc.set_rest()  # no load, no flow, no deformation, pi = 0
     ramp = ParameterSystem(solver.problem, c, "ramp")
-    reports = _continue(solver, ramp, 0.0, [1.0], control)
+    first = _from_state(solver, ramp, initial) if initial is not None else None
+    if first is None:
+        c.set("ramp", 0.0)
+        solver.disc.set_rest()  # no load, no flow, no deformation, pi = 0
+        first = _continue(solver, ramp, 0.0, [1.0], control)[-1]
     if on_value and report_first:
-        on_value(values[0] if sw.parameter else None, reports[-1], ramp.iterations)
+        on_value(values[0] if sw.parameter else None, first, ramp.iterations)
     if sw.parameter and len(values) > 1:
         if sw.method == "arclength":
             _arclength_sweep(solver, on_value, values[0], values[-1])
@@ -251,6 +257,26 @@ def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None
 
         sweep_control = StepControl(initial_fraction=1.0, max_retries=scene.solver.max_retries)
         _continue(solver, system, values[0], values[1:], sweep_control, at_target)
+
+
+def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport | None:
+    """Newton at the full load from `initial` carried onto this mesh; None (and the Newton
+    iterations still counted) where it does not converge to a valid state."""
+    system.set_parameter(1.0)
+    interpolate_state(solver.disc.state, initial)
+    # The carried state starts with a residual far smaller than rest's, so a tolerance
+    # relative to it would stop sooner than a solve from rest: only the absolute one counts.
+    s = solver.scene.solver
+    solver.problem.set_tolerances(rtol=0.0, atol=s.atol, max_it=s.max_iterations)
+    try:
+        report = system.solve()
+    finally:
+        solver.problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
+    if report.converged and system.state_is_valid():
+        return report
+    log.info("Newton from the other mesh's state did not converge (%s); loading from rest",
+             report.message)
+    return None
 
 
 def _arclength_sweep(solver: Solver, on_value, start: float, end: float) -> None:

@@ -1,0 +1,201 @@
+"""The discretisation error estimate of a run: the same scene solved again on a mesh with every
+cell twice as large, and Richardson's estimate of the fine mesh's error from the two,
+
+    e_h = |Q_h - Q_2h| / (2^p - 1),
+
+with p the order the device's family shows when its cells are halved (Device.order, measured
+by benchmarks/error_estimate.py). Chosen over a dual-weighted residual estimate because it
+covers every reported quantity at once (max deflection and min gap are maxima of a trace,
+drag and lift boundary integrals, displacement_A a point value: each would need its own adjoint
+solve), costs one solve with a quarter (2D) or an eighth (3D) of the unknowns, and is exactly
+zero where both meshes represent the solution exactly (Poiseuille, Couette flow). Its weakness
+is the assumed order: where a family is not yet in its asymptotic range the estimate is off by
+the ratio of the true to the assumed factor (docs/error_estimate.md has the measured ratios).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+from mpi4py import MPI
+
+from fsi.devices import Device, device_for
+from fsi.report.observables import observables
+from fsi.scene import CONTINUABLE, Scene, SceneError, apply_overrides, at_sweep_value
+from fsi.solve import build, solve_scene
+from fsi.solve.continuation import ContinuationError
+from fsi.solve.snes import PETScError
+
+log = logging.getLogger(__name__)
+
+# The quantities estimated, where the run reports them (and displacement_<probe>_x/_y).
+QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "flow_rate", "drag", "lift")
+# solver.error_estimate = "auto" estimates where the coarse solve is predicted to cost at
+# most this fraction of the run's own build and solve.
+AUTO_LIMIT = 0.3
+# The integer cell counts that set a device's cell sizes (every device reads membrane_cells).
+CELL_COUNTS = ("membrane_cells", "fluid_cells", "plane_cells")
+
+
+def estimated_keys(row: dict) -> list[str]:
+    return [k for k in row if k in QUANTITIES or (k.startswith("displacement_")
+                                                  and k[-2:] in ("_x", "_y"))]
+
+
+def coarser(scene: Scene, device: Device) -> tuple[Scene | None, str]:
+    """The scene on a mesh with every cell twice as large, or None and why there is none:
+    one refinement less, or (at mesh.refinement = 0) the cell counts halved."""
+    m = scene.mesh
+    if not device.coarsens:
+        return None, f"the {device.name} device's mesh is fixed (no coarser mesh to compare)"
+    if m.refinement > 0:
+        return apply_overrides(scene, {"mesh.refinement": m.refinement - 1}), ""
+    counts = [k for k in CELL_COUNTS if device.reads(f"mesh.{k}")]
+    odd = [k for k in counts if getattr(m, k) % 2]
+    if odd:
+        k = odd[0]
+        return None, (f"mesh.{k} = {getattr(m, k)} is odd at mesh.refinement = 0: no mesh "
+                      "with every cell twice as large (make it even, or refine once)")
+    return apply_overrides(scene, {f"mesh.{k}": getattr(m, k) // 2 for k in counts}), ""
+
+
+def richardson(fine: dict, coarse: dict, order: float) -> dict:
+    """{"relative": {q: e/|Q_h|}, "absolute": {q: e}, "coarse": {q: Q_2h}} for the
+    quantities both rows have; a quantity zero on both meshes (no flow, no body) is left out."""
+    factor = 2.0**order - 1.0
+    absolute, relative, values = {}, {}, {}
+    for q in estimated_keys(fine):
+        a, b = fine.get(q), coarse.get(q)
+        if a is None or b is None or (a == 0.0 and b == 0.0):
+            continue
+        e = abs(a - b) / factor
+        absolute[q], values[q] = e, b
+        relative[q] = e / abs(a) if a != 0.0 else math.inf
+    return {"relative": relative, "absolute": absolute, "coarse": values}
+
+
+def predicted_fraction(device: Device, scene: Scene, coarse: Scene, run_time: float,
+                       dim: int) -> float:
+    """The coarse solve's cost over the run's own build and solve, predicted from the two
+    meshes' cell counts (cost grows as cells^1.1, measured: docs/performance.md) plus the
+    fixed cost of a build (gmsh, forms) of about 0.05 s."""
+    if device.cells is not None:
+        fine_cells = device.cells(scene)
+        coarse_cells = device.cells(coarse)
+        ratio = ((coarse_cells.fluid + coarse_cells.solid)
+                 / max(fine_cells.fluid + fine_cells.solid, 1.0))
+    else:
+        ratio = 0.5**dim
+    return (run_time * ratio**1.1 + 0.05) / max(run_time, 1e-9)
+
+
+def decide(mode: str, device: Device, scene: Scene, run_time: float, dim: int
+           ) -> tuple[Scene | None, str]:
+    """The coarse scene to solve, or None and why no estimate is made."""
+    if mode == "off":
+        return None, "solver.error_estimate = 'off'"
+    coarse, why = coarser(scene, device)
+    if coarse is None:
+        return None, why
+    try:
+        device_for(coarse)
+    except SceneError as err:
+        return None, f"the coarse mesh is refused: {err}"
+    if mode == "auto":
+        share = predicted_fraction(device, scene, coarse, run_time, dim)
+        if share > AUTO_LIMIT:
+            return None, (f"the coarse solve would cost about {share:.0%} of this run's "
+                          f"(solver.error_estimate = 'auto' spends at most {AUTO_LIMIT:.0%}); "
+                          "set solver.error_estimate = 'on' to have it")
+    return coarse, ""
+
+
+def coarse_rows(coarse: Scene, values: list, comm: MPI.Comm, initial=None
+                ) -> tuple[list[dict], int]:
+    """The observables of the coarse scene at the run's sweep values (one row for a single
+    solve), solved as the run solved them (a single solve from `initial`, the fine mesh's
+    solution, where given), and the coarse mesh's unknowns."""
+    sw = coarse.sweep
+    rows: list[dict] = []
+
+    def keep(value, report, iterations, solver):
+        rows.append({"value": value, "dofs": solver.dofs, **observables(solver.disc)})
+
+    if sw.parameter and sw.parameter not in CONTINUABLE:  # a new mesh per value
+        for value in values:
+            solver = build(at_sweep_value(coarse, value), comm)
+            try:
+                solve_scene(solver, lambda v, r, i, s=solver, value=value: keep(value, r, i, s))
+            finally:
+                solver.problem.destroy()
+        return rows, rows[-1]["dofs"]
+    solver = build(coarse, comm)
+    try:
+        solve_scene(solver, lambda v, r, i: keep(v, r, i, solver),
+                    values if sw.parameter else None,
+                    initial=None if sw.parameter else initial)
+    finally:
+        solver.problem.destroy()
+    return rows, solver.dofs
+
+
+def estimate(scene: Scene, rows: list[dict], comm: MPI.Comm, run_time: float, dim: int,
+             dofs: int, previous: list[dict] | None = None, state=None) -> dict:
+    """The run's error estimate: {"status": "done", "method", "order", "coarse_dofs",
+    "time_s", "cost_fraction", "relative", "absolute"} for its last row, and `rows` given
+    error_<quantity> (relative) each; or {"status": "off"|"failed", "why"}. `previous`: the
+    rows of the coarse scene already solved (refinement to a target), used as they are;
+    `state`: the run's solution, the coarse solve's first guess."""
+    device = device_for(scene)
+    mode = scene.solver.error_estimate
+    if mode == "auto" and scene.solver.target_error:
+        mode = "on"  # a target needs the estimate whatever it costs
+    if previous:
+        coarse, why = coarser(scene, device)
+    else:
+        coarse, why = decide(mode, device, scene, run_time, dim)
+    if coarse is None:
+        return {"status": "off", "why": why}
+    t0 = time.perf_counter()
+    sw = scene.sweep
+    values = [r["value"] for r in rows] if sw.method == "natural" else [rows[-1]["value"]]
+    try:
+        if previous:
+            got = previous if sw.method == "natural" else previous[-1:]
+            coarse_dofs = previous[-1].get("dofs")
+        elif sw.parameter and sw.method == "arclength":
+            coarse = apply_overrides(coarse, {"sweep.method": "natural",
+                                              "sweep.values": [sw.values[0], sw.values[-1]]})
+            got, coarse_dofs = coarse_rows(coarse, [sw.values[0], sw.values[-1]], comm)
+            got = got[-1:]
+        else:
+            got, coarse_dofs = coarse_rows(coarse, values, comm, state)
+    except (ContinuationError, PETScError, RuntimeError) as err:
+        return {"status": "failed", "why": f"the coarse mesh's solve failed: {err}"}
+    order = device.convergence_order(scene)
+    paired = list(zip(rows[-len(got):], got))
+    for fine, c in paired:
+        est = richardson(fine, c, order)
+        fine.update({f"error_{q}": e for q, e in est["relative"].items()})
+    elapsed = time.perf_counter() - t0
+    last = richardson(*paired[-1], order)
+    return {"status": "done", "method": "richardson", "order": order,
+            "coarse_from": "the previous refinement level" if previous else "a coarse solve",
+            "coarse_mesh": {k: coarse.get(k) for k in
+                            ["mesh.refinement"] + [f"mesh.{c}" for c in CELL_COUNTS]
+                            if device.reads(k)},
+            "coarse_dofs": coarse_dofs, "dofs": dofs, "time_s": elapsed,
+            "cost_fraction": elapsed / max(run_time, 1e-9), **last}
+
+
+def describe(est: dict) -> str:
+    """One line for the log."""
+    if est.get("status") != "done":
+        return f"no error estimate: {est.get('why')}"
+    parts = [f"{q.replace('_', ' ')} {e:.1e}" for q, e in est["relative"].items()]
+    against = ("against the previous level" if est["coarse_from"] != "a coarse solve" else
+               f"coarse solve {est['time_s']:.2f} s = {est['cost_fraction']:.0%} of the run")
+    return (f"estimated relative discretisation error (Richardson, order {est['order']:g}, "
+            f"{against}): " + ", ".join(parts))
