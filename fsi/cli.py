@@ -1,5 +1,6 @@
 """The `fsi` command line: `fsi run SCENE.toml [--set key=value ...] [--out DIR]`,
-`fsi plot DIR`, `fsi scene-keys`, `fsi indent CURVE.csv`, `fsi mesh SCENE.toml --out FILE.msh`.
+`fsi plot DIR`, `fsi scene-keys`, `fsi indent CURVE.csv`, `fsi mesh SCENE.toml --out FILE.msh`,
+`fsi fit SCENE.toml --data FILE.csv --parameter KEY [--parameter KEY2] [--out DIR]`.
 
 Bad input ends with one line naming the key and value, exit code 2; a solve that fails says
 why, keeps what it computed, and exits with 1."""
@@ -62,8 +63,23 @@ def _parser() -> argparse.ArgumentParser:
     me.add_argument("--out", type=Path, required=True, help="gmsh file to write (.msh)")
     me.add_argument("--unit", type=float, default=1e-6,
                     help="metres per unit of the file's coordinates (default 1e-6: µm)")
+    fi = sub.add_parser("fit", help="fit one or two scene parameters to measured data (a "
+                        "membrane profile, or a quantity against a scene key) with 95 %% "
+                        "confidence intervals")
+    fi.add_argument("scene", type=Path, help="scene file (TOML); its values are the start")
+    fi.add_argument("--data", type=Path, required=True,
+                    help="CSV: 'x,deflection' (a profile, m) or '<scene key>,<quantity>' "
+                    "(e.g. external_pressure,max_deflection), SI units")
+    fi.add_argument("--parameter", dest="parameters", action="append", default=[],
+                    metavar="KEY", required=True,
+                    help="a scene key to fit, e.g. wall.youngs_modulus (once or twice)")
+    fi.add_argument("--set", dest="overrides", action="append", default=[],
+                    metavar="KEY=VALUE", help="override a scene key (repeatable)")
+    fi.add_argument("--out", type=Path, default=None,
+                    help="output folder (default: results/<scene name>_fit)")
+    fi.add_argument("--quiet", action="store_true", help="only warnings and errors")
     pl = sub.add_parser("plot", help="redraw a results folder's pictures without solving")
-    pl.add_argument("folder", type=Path, help="a folder written by `fsi run`")
+    pl.add_argument("folder", type=Path, help="a folder written by `fsi run` or `fsi fit`")
     return p
 
 
@@ -96,10 +112,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{args.out} (coordinates in units of {args.unit:g} m: set "
                   f"geometry.mesh_unit = {args.unit:g})")
         return 0
+    if args.command == "fit":
+        return _fit(args)
     if args.command == "plot":
-        if not (args.folder / "summary.json").exists():
-            print(f"fsi: error: '{args.folder}' is not a results folder (no summary.json)",
-                  file=sys.stderr)
+        if not any((args.folder / f).exists() for f in ("summary.json", "fit.json")):
+            print(f"fsi: error: '{args.folder}' is not a results folder (no summary.json "
+                  "or fit.json)", file=sys.stderr)
             return 2
         from fsi.report.plots import plot_results
 
@@ -138,6 +156,45 @@ def main(argv: list[str] | None = None) -> int:
 
     log.info("%s; %d dofs, %d Newton iterations, %.2f s. Results in %s", headline(summary),
              summary["dofs"], summary["newton_iterations"], summary["wall_time_s"], out)
+    return 0
+
+
+def _fit(args) -> int:
+    import json
+
+    _logging(args.quiet)
+    comm = MPI.COMM_WORLD
+    try:
+        from fsi.accuracy import data as measured
+        from fsi.accuracy.fit import FitFailed, fit
+        from fsi.run import load_scene
+
+        scene = load_scene(args.scene, args.overrides)
+        data = measured.read(args.data, len(args.parameters))
+        result = fit(scene, data, args.parameters, comm)
+    except scenes.SceneError as err:  # DataError included
+        if comm.rank == 0:
+            print(f"fsi: error: {err}", file=sys.stderr)
+        return 2
+    except FitFailed as err:
+        if comm.rank == 0:
+            print(f"fsi: error: {err}", file=sys.stderr)
+        return 1
+    out = args.out or Path("results") / f"{args.scene.stem}_fit"
+    if comm.rank == 0:
+        from fsi.report.plots import plot_fit
+
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "fit.json").write_text(json.dumps(result, indent=2) + "\n")
+        plot_fit(out)
+        shift = result["discretisation"].get("relative_parameter_shift", {})
+        for key, p in result["parameters"].items():
+            lo, hi = p["interval95"]
+            mesh = (f"; the mesh's error shifts it by about {shift[key]:+.1e} (relative)"
+                    if key in shift else "")
+            print(f"{key} = {p['value']:.6g} (95 % interval {lo:.6g} to {hi:.6g}){mesh}")
+        print(f"residual rms {result['residual_rms']:.3g} on {result['points']} points, "
+              f"{result['iterations']} iterations, {result['time_s']:.1f} s. Written to {out}")
     return 0
 
 

@@ -61,14 +61,33 @@ def coarser(scene: Scene, device: Device) -> tuple[Scene | None, str]:
     return apply_overrides(scene, {f"mesh.{k}": getattr(m, k) // 2 for k in counts}), ""
 
 
-def richardson(fine: dict, coarse: dict, order: float) -> dict:
+# A quantity below this fraction of its natural size (the length, stress, flux and force
+# scales of the scene) is zero to the Newton tolerance on both meshes: it has no relative
+# error to estimate (the Couette cell's deflection, 1e-14 m in a 1 m cell).
+ZERO = 1e-9
+
+
+def natural_sizes(scene: Scene, device: Device, dim: int) -> dict:
+    """Each quantity's natural size: what ZERO is relative to."""
+    s = device.scales(scene, device.physics(scene))
+    flux = s.velocity * s.length ** (dim - 1)
+    return {"max_deflection": s.length, "min_gap": s.length, "pressure_drop": s.stress,
+            "flow_rate": flux, "drag": s.stress * s.length, "lift": s.stress * s.length}
+
+
+def richardson(fine: dict, coarse: dict, order: float, sizes: dict | None = None) -> dict:
     """{"relative": {q: e/|Q_h|}, "absolute": {q: e}, "coarse": {q: Q_2h}} for the
-    quantities both rows have; a quantity zero on both meshes (no flow, no body) is left out."""
+    quantities both rows have; a quantity zero on both meshes (no flow, no body; below
+    ZERO of its natural size in `sizes`, displacements of the length's) is left out."""
     factor = 2.0**order - 1.0
     absolute, relative, values = {}, {}, {}
+    sizes = sizes or {}
     for q in estimated_keys(fine):
         a, b = fine.get(q), coarse.get(q)
-        if a is None or b is None or (a == 0.0 and b == 0.0):
+        if a is None or b is None:
+            continue
+        tiny = ZERO * sizes.get(q, sizes.get("max_deflection", 0.0))
+        if abs(a) <= tiny and abs(b) <= tiny:
             continue
         e = abs(a - b) / factor
         absolute[q], values[q] = e, b
@@ -175,12 +194,13 @@ def estimate(scene: Scene, rows: list[dict], comm: MPI.Comm, run_time: float, di
     except (ContinuationError, PETScError, RuntimeError) as err:
         return {"status": "failed", "why": f"the coarse mesh's solve failed: {err}"}
     order = device.convergence_order(scene)
+    sizes = natural_sizes(scene, device, dim)
     paired = list(zip(rows[-len(got):], got))
     for fine, c in paired:
-        est = richardson(fine, c, order)
+        est = richardson(fine, c, order, sizes)
         fine.update({f"error_{q}": e for q, e in est["relative"].items()})
     elapsed = time.perf_counter() - t0
-    last = richardson(*paired[-1], order)
+    last = richardson(*paired[-1], order, sizes)
     return {"status": "done", "method": "richardson", "order": order,
             "coarse_from": "the previous refinement level" if previous else "a coarse solve",
             "coarse_mesh": {k: coarse.get(k) for k in

@@ -75,6 +75,33 @@ class Coefficients:
         for listener in self._listeners:
             listener()
 
+    def derivatives(self, key: str, value: float) -> list:
+        """[(constant, d constant / d key)] at `value`, for every scaled constant that
+        set(key, value) changes: the right-hand side of the exact tangent (sensitivity) of a
+        solution to the key. KeyError for a key that moves more than constants (the inlet
+        velocity also sets the inflow's boundary values)."""
+        s = self.scales
+        if key == "fluid.viscosity":
+            return [(self.eta, s.velocity / (s.length * s.stress))]
+        if key == "fluid.density":
+            return [(self.rho, s.velocity**2 / s.stress)]
+        if key == "wall.youngs_modulus":
+            out = [(self.G, shear_modulus(1.0, self.nu) / s.stress)]
+            if self.compliance is not None:
+                nu = self.nu
+                out += [(self.compliance, -3.0 * (1.0 - 2.0 * nu) / value**2 * s.stress),
+                        (self.lam, nu / ((1 + nu) * (1 - 2 * nu)) / s.stress)]
+            return out
+        if key == "load.external_pressure":
+            return [(self.pe, 1.0 / s.stress)]
+        if key == "load.underside_pressure":
+            return [(self.p_under, 1.0 / s.stress)]
+        if key == "load.gravity":
+            return [(self.gravity, s.length / s.stress)]
+        if key == "wall.density":
+            return [(self.rho_s, 1.0)]
+        raise KeyError(key)
+
     # Loads as they act (ramped).
     @property
     def pe_load(self):

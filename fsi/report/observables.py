@@ -87,20 +87,37 @@ def max_outward_deflection(disc: Discretisation) -> float:
 
 
 def max_deflection(X: np.ndarray, d: np.ndarray) -> float:
-    """Maximum of the P2 trace: the sorted nodes alternate vertex, midpoint, vertex, so each
-    triple (2k, 2k+1, 2k+2) is one straight edge and its quadratic's peak is exact."""
+    """Maximum of the P2 trace (peak)."""
+    return peak(X, d)[0]
+
+
+def peak(X: np.ndarray, d: np.ndarray) -> tuple[float, float]:
+    """(max, where) of the P2 trace: the sorted nodes alternate vertex, midpoint, vertex, so
+    each triple (2k, 2k+1, 2k+2) is one straight edge and its quadratic's peak is exact."""
     if len(d) == 0:
-        return 0.0
-    best = float(d.max())
+        return 0.0, 0.0
+    k = int(np.argmax(d))
+    best, where = float(d[k]), float(X[k])
     for k in range(0, len(d) - 2, 2):
-        x0, x1, x2 = X[k : k + 3]
-        y0, y1, y2 = d[k : k + 3]
-        a = np.polyfit([x0, x1, x2], [y0, y1, y2], 2)
+        a = np.polyfit(X[k : k + 3], d[k : k + 3], 2)
         if a[0] < 0:
             xm = -a[1] / (2 * a[0])
-            if x0 <= xm <= x2:
-                best = max(best, float(np.polyval(a, xm)))
-    return best
+            if X[k] <= xm <= X[k + 2] and np.polyval(a, xm) > best:
+                best, where = float(np.polyval(a, xm)), float(xm)
+    return best, where
+
+
+def trace_at(X: np.ndarray, d: np.ndarray, x: float) -> float:
+    """The P2 trace (sorted nodes: vertex, midpoint, vertex, ...) at x, inside [X[0], X[-1]]:
+    the quadratic through the edge holding x. Linear in d."""
+    k = int(np.clip(np.searchsorted(X, x) - 1, 0, len(X) - 2))
+    k -= k % 2  # the edge's first vertex
+    k = min(k, len(X) - 3)
+    x0, x1, x2 = X[k : k + 3]
+    l0 = (x - x1) * (x - x2) / ((x0 - x1) * (x0 - x2))
+    l1 = (x - x0) * (x - x2) / ((x1 - x0) * (x1 - x2))
+    l2 = (x - x0) * (x - x1) / ((x2 - x0) * (x2 - x1))
+    return float(l0 * d[k] + l1 * d[k + 1] + l2 * d[k + 2])
 
 
 def _integral(disc: Discretisation, name: str, build) -> float:

@@ -84,7 +84,42 @@ def plot_results(folder: Path) -> list[Path]:
         written += _profiles(folder, curves, key)
     if len(rows) > 1:
         written.append(_sweep(folder, rows, key))
+    if (folder / "fit.json").exists():
+        written.append(plot_fit(folder))
     return written
+
+
+def plot_fit(folder: Path) -> Path:
+    """fit.png: the measured points and the fitted model, the fitted values with their 95 %
+    intervals and the discretisation's share in the title."""
+    import json
+
+    fit = json.loads((Path(folder) / "fit.json").read_text())
+    x, measured, model = (np.array(fit[k]) for k in ("x", "measured", "model"))
+    order = np.argsort(x)
+    profile = fit["kind"] == "profile"
+    xscale, xlabel = (1e3, "x [mm]") if profile else (1.0, fit["key"])
+    # Every quantity a fit models is a length (deflection, gap, displacement).
+    yscale = 1e6
+    ylabel = PROFILE_Y if profile else f"{fit['quantity'].replace('_', ' ')} [µm]"
+    shift = (fit.get("discretisation") or {}).get("relative_parameter_shift", {})
+    parts = []
+    for key, p in fit["parameters"].items():
+        lo, hi = p["interval95"]
+        text = f"{key.split('.')[-1]} {p['value']:.4g} +/- {(hi - lo) / 2:.2g}"
+        if key in shift:
+            text += f" (mesh {shift[key]:+.0e})"
+        parts.append(text)
+    colours = raster.viridis(2)
+    curve = fit.get("model_profile")
+    mx, my = ((np.array(curve["x"]), np.array(curve["deflection"])) if curve
+              else (x[order], model[order]))
+    panel = raster.Panel(xlabel, ylabel, [
+        raster.Series(mx * xscale, my * yscale, colours[1], "fitted model"),
+        raster.Series(x[order] * xscale, measured[order] * yscale, colours[0], "measured",
+                      markers=True, line=False)],
+        title="95 %: " + "; ".join(parts), invert_y=profile)
+    return raster.draw([panel], Path(folder) / "fit.png", width=1100)
 
 
 PROFILE_Y = "deflection into the channel [µm]"

@@ -170,6 +170,7 @@ class Series:
     colour: tuple
     label: str = ""
     markers: bool = False
+    line: bool = True  # False: markers alone (measured points)
 
 
 @dataclass
@@ -220,7 +221,8 @@ def _panel(canvas: Canvas, panel: Panel, x0: float, w: float, h: float) -> None:
         canvas.polyline([left, right], [py(v)] * 2, GRID, 1.0)
         canvas.text(left - 6, py(v), label, "right")
     for s in panel.series:
-        canvas.polyline(px(s.x), py(s.y), s.colour, 1.8)
+        if s.line:
+            canvas.polyline(px(s.x), py(s.y), s.colour, 1.8)
         if s.markers:
             canvas.dots(px(s.x), py(s.y), s.colour)
     canvas.polyline([left, right, right, left, left], [top, top, bottom, bottom, top], BLACK,

@@ -1,0 +1,232 @@
+"""Error estimates, refinement to a target error, exact sensitivities and fitting parameters to
+data (fsi.accuracy): against exact solutions, finer meshes and finite differences."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, coarse
+from fsi import scene as scenes
+from fsi.accuracy import data as measured
+from fsi.accuracy.fit import fit
+from fsi.accuracy.sensitivity import model_derivatives, model_values, tangent
+from fsi.run import load_scene, run
+from fsi.scene import SceneError
+from fsi.solve import ParameterSystem, build, solve_scene
+
+
+def demo(name: str, **overrides) -> scenes.Scene:
+    return scenes.apply_overrides(scenes.load(ROOT / "demos" / name), overrides)
+
+
+def solved(scene):
+    solver = build(scene)
+    solve_scene(solver)
+    return solver
+
+
+@pytest.mark.parametrize("name", ["rigid_channel.toml", "couette_layer.toml"])
+def test_estimate_is_zero_where_both_meshes_are_exact(name, shared_tmp):
+    """Plane Poiseuille flow and the Couette cell's simple shear lie in the P2 spaces: the two
+    meshes agree, and the estimate says so."""
+    summary = run(demo(name, **{"solver.error_estimate": "on"}), shared_tmp, write_fields=False)
+    est = summary["error_estimate"]
+    assert est["status"] == "done" and est["relative"]
+    assert max(est["relative"].values()) <= 1e-8, est["relative"]
+
+
+def test_paper_scene_estimate_brackets_the_error(shared_tmp):
+    """The default mesh's estimate against its error measured on finer meshes of the family
+    (every cell halved twice more, extrapolated at the order they show): within a factor 2."""
+    scene = demo("microchannel_2d.toml", **{"solver.error_estimate": "on"})
+    est = run(scene, shared_tmp, write_fields=False)["error_estimate"]
+    fine = [solved(scenes.apply_overrides(scene, {"mesh.membrane_cells": m,
+                                                  "mesh.fluid_cells": m}))
+            for m in (2, 4, 8)]
+    for q in ("max_deflection", "pressure_drop"):
+        a, b, c = (observables_of(s)[q] for s in fine)
+        p = math.log2(abs(a - b) / abs(b - c))
+        reference = c + (c - b) / (2**p - 1)
+        true = abs(a - reference) / abs(reference)
+        assert 0.5 <= est["relative"][q] / true <= 2.0, (q, est["relative"][q], true, p)
+
+
+def observables_of(solver):
+    from fsi.report.observables import observables
+
+    return observables(solver.disc)
+
+
+def test_auto_estimate_is_skipped_where_it_costs_too_much(shared_tmp):
+    summary = run(coarse(), shared_tmp, write_fields=False)
+    est = summary["error_estimate"]
+    assert est["status"] == "off" and "30%" in est["why"]
+
+
+def test_target_error_refines_until_met(shared_tmp):
+    """A target between the default mesh's estimate and the next one's: one refinement, and
+    the result is that mesh's own solve (from the coarser level's state; both solved to a
+    tight Newton tolerance, so that they agree beyond the default tolerance's 1e-8)."""
+    tight = {"solver.rtol": 1e-12, "solver.atol": 1e-13}
+    scene = coarse(**{"solver.target_error": 1e-3, **tight})
+    summary = run(scene, shared_tmp, write_fields=False)
+    target = summary["target_error"]
+    assert target["met"] and [lv["refinement"] for lv in target["levels"]] == [0, 1]
+    assert target["levels"][0]["max_relative_error"] > 1e-3
+    assert max(summary["error_estimate"]["relative"].values()) <= 1e-3
+    direct = observables_of(solved(coarse(**{"mesh.refinement": 1, **tight})))
+    assert summary["max_deflection"] == pytest.approx(direct["max_deflection"], rel=1e-10)
+    assert summary["pressure_drop"] == pytest.approx(direct["pressure_drop"], rel=1e-10)
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"solver.error_estimate": "maybe"}, "solver.error_estimate"),
+    ({"solver.target_error": -1e-3}, "solver.target_error"),
+])
+def test_bad_accuracy_keys_are_refused(overrides, words):
+    with pytest.raises(SceneError, match=words):
+        coarse(**overrides)
+
+
+def test_target_error_needs_an_estimate_and_a_refinable_mesh(shared_tmp):
+    with pytest.raises(SceneError, match="solver.target_error.*'off'"):
+        run(coarse(**{"solver.target_error": 1e-3, "solver.error_estimate": "off"}),
+            shared_tmp)
+    with pytest.raises(SceneError, match="solver.target_error.*mesh.refinement"):
+        run(coarse(**{"solver.target_error": 1e-3, "sweep.parameter": "mesh.refinement",
+                      "sweep.values": [0, 1]}), shared_tmp)
+
+
+@pytest.mark.parametrize("key", ["wall.youngs_modulus", "load.external_pressure"])
+def test_sensitivities_match_finite_differences(key):
+    """The exact tangent's profile and max deflection against central differences."""
+    solver = solved(coarse())
+    disc = solver.disc
+    x = np.linspace(-4e-4, 4e-4, 5)
+    p0 = solver.scene.get(key)
+    du = tangent(solver, key, p0)
+    exact = np.concatenate([model_derivatives(disc, "profile", du, x),
+                            model_derivatives(disc, "max_deflection", du)])
+    system = ParameterSystem(solver.problem, disc.coefficients, key)
+    solver.problem.set_tolerances(rtol=1e-14, atol=1e-13, max_it=10)
+    values = []
+    for h in (1e-4, -1e-4):
+        system.set_parameter(p0 * (1 + h))
+        assert system.solve().converged
+        values.append(np.concatenate([model_values(disc, "profile", x),
+                                      model_values(disc, "max_deflection")]))
+    fd = (values[0] - values[1]) / (2e-4 * p0)
+    assert np.max(np.abs(fd - exact)) <= 1e-6 * np.max(np.abs(fd))
+
+
+def synthetic_profile(path, scene, noise=0.0, seed=0, points=10):
+    """A profile of the scene itself at 10 points, with relative noise of the max deflection."""
+    from fsi.report.observables import membrane_profile
+
+    solver = solved(scene)
+    x = np.linspace(-0.45, 0.45, points) * scene.geometry.L
+    X, d = membrane_profile(solver.disc)
+    y = model_values(solver.disc, "profile", x)
+    y = y + noise * d.max() * np.random.default_rng(seed).standard_normal(points)
+    if solver.disc.mesh.mesh.comm.rank == 0:
+        path.write_text("x_m,deflection_m\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(x, y)))
+    solver.disc.mesh.mesh.comm.barrier()
+    return path
+
+
+def test_fit_recovers_the_modulus(shared_tmp):
+    """Noise-free data of the model itself at E = 1.95 MPa, fitted from 1.5 MPa."""
+    scene = coarse(**{"fluid.inlet_velocity": 0.0})
+    path = synthetic_profile(shared_tmp / "profile.csv", scene)
+    data = measured.read(path, 1)
+    result = fit(scenes.apply_overrides(scene, {"wall.youngs_modulus": 1.5e6}), data,
+                 ["wall.youngs_modulus"])
+    E = result["parameters"]["wall.youngs_modulus"]
+    assert E["value"] == pytest.approx(1.95e6, rel=1e-6)
+    assert E["interval95"][0] <= 1.95e6 <= E["interval95"][1]
+    assert result["discretisation"]["status"] == "done"
+
+
+def test_fit_interval_with_noise(shared_tmp):
+    """1 % noise: the fitted modulus is off by about the noise, and its 95 % interval is of
+    that size and holds the true value (seed 0)."""
+    scene = coarse(**{"fluid.inlet_velocity": 0.0})
+    path = synthetic_profile(shared_tmp / "profile.csv", scene, noise=0.01, seed=0)
+    result = fit(scene, measured.read(path, 1), ["wall.youngs_modulus"])
+    E = result["parameters"]["wall.youngs_modulus"]
+    lo, hi = E["interval95"]
+    assert lo <= 1.95e6 <= hi
+    assert 1e-3 < (hi - lo) / 2 / E["value"] < 0.05
+
+
+def test_curve_fit_recovers_the_modulus(shared_tmp, comm):
+    """Max deflection against the external pressure, three points of the model at 1.8 MPa."""
+    scene = coarse(**{"fluid.inlet_velocity": 0.0, "wall.youngs_modulus": 1.8e6,
+                      "sweep.parameter": "load.external_pressure",
+                      "sweep.values": [2e3, 5e3, 8e3]})
+    rows = run(scene, shared_tmp / "sweep", write_fields=False)["sweep"]
+    path = shared_tmp / "curve.csv"
+    if comm.rank == 0:
+        path.write_text("external_pressure_Pa,max_deflection_m\n" + "".join(
+            f"{r['value']!r},{r['max_deflection']!r}\n" for r in rows))
+    comm.barrier()
+    start = scenes.apply_overrides(scene, {"sweep.parameter": "", "sweep.values": [],
+                                           "wall.youngs_modulus": 2.2e6})
+    result = fit(start, measured.read(path, 1), ["wall.youngs_modulus"])
+    assert result["parameters"]["wall.youngs_modulus"]["value"] == pytest.approx(1.8e6,
+                                                                                 rel=1e-6)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("x_m,deflection_m,extra\n0,1\n", "two columns"),
+    ("x_um,deflection_m\n0,1e-6\n1,2e-6\n", "in um"),
+    ("x_m,deflection_m\n0,nan\n1e-4,1e-6\n", "not finite"),
+    ("x_m,deflection_m\n0,1e-6\n", "at least 2"),
+    ("x_m,deflection_m\n0,1e-6\n2e-3,1e-6\n", "outside the membrane"),
+    ("time,max_deflection\n0,1e-6\n1,2e-6\n", "continuable scene key"),
+    ("external_pressure,drag\n0,1e-6\n1,2e-6\n", "second column"),
+    ("x_m,deflection_m\n0,1e-6\n1e-4,abc\n", "not two numbers"),
+])
+def test_bad_data_is_refused_in_one_line(text, words, shared_tmp, comm):
+    path = shared_tmp / "bad.csv"
+    if comm.rank == 0:
+        path.write_text(text)
+    comm.barrier()
+    with pytest.raises(measured.DataError, match=words) as err:
+        data = measured.read(path, 1)
+        measured.check_against(data, 1e-3)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("key, words", [
+    ("fluid.inlet_velocity", "cannot be fitted"),
+    ("geometry.t", "cannot be fitted"),
+])
+def test_parameters_without_exact_sensitivities_are_refused(key, words, shared_tmp, comm):
+    from fsi.cli import main
+
+    path = shared_tmp / "profile.csv"
+    if comm.rank == 0:
+        path.write_text("x_m,deflection_m\n0,1e-6\n1e-4,1e-6\n")
+    comm.barrier()
+    assert main(["fit", str(ROOT / "demos" / "microchannel_2d.toml"), "--data", str(path),
+                 "--parameter", key, "--out", str(shared_tmp / "fit")]) == 2
+
+
+def test_fit_command_writes_its_results(shared_tmp, comm):
+    scene_file = ROOT / "demos" / "microchannel_2d.toml"
+    scene = load_scene(scene_file, ["fluid.inlet_velocity=0.0", "mesh.corner_factor=2.0"])
+    path = synthetic_profile(shared_tmp / "profile.csv", scene, noise=0.01, seed=3)
+    from fsi.cli import main
+
+    out = shared_tmp / "fit"
+    assert main(["fit", str(scene_file), "--data", str(path), "--parameter",
+                 "wall.youngs_modulus", "--set", "fluid.inlet_velocity=0.0", "--set",
+                 "mesh.corner_factor=2.0", "--out", str(out)]) == 0
+    comm.barrier()
+    result = json.loads((out / "fit.json").read_text())
+    lo, hi = result["parameters"]["wall.youngs_modulus"]["interval95"]
+    assert lo < result["parameters"]["wall.youngs_modulus"]["value"] < hi
+    assert (out / "fit.png").stat().st_size > 1000
