@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls stress validate channel-3d scaling container clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d scaling container clean
 
 setup:
 	bash scripts/setup
@@ -35,6 +35,16 @@ command-time: setup
 # wide membrane; regenerates its table in docs/performance.md. About 15 minutes.
 thin-walls: setup
 	$(ENV) python benchmarks/thin_walls_3d.py --docs docs/performance.md
+
+# Error estimates against true errors on each benchmark family (not a test); regenerates
+# docs/error_estimate.md's table. About 3 minutes.
+error-estimate: setup
+	$(ENV) python benchmarks/error_estimate.py --docs docs/error_estimate.md
+
+# `fsi fit` on synthetic noisy profiles: interval coverage, error, time (not a test);
+# regenerates its table in docs/error_estimate.md. About 2 minutes.
+fit-recovery: setup
+	$(ENV) python benchmarks/fit_recovery.py --docs docs/error_estimate.md
 
 # Stress matrix (not a test): hard scenes, one row each; regenerates docs/robustness.md.
 stress: setup

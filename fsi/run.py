@@ -54,10 +54,10 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     t_start = time.perf_counter()
     device_for(scene)  # a scene its device cannot run is refused before anything is written
     target.check(scene)
+    rows = completed_rows(scene, Path(out_dir)) if resume else []
     if resume and _finished(Path(out_dir)):
         log.info("nothing to resume: the run in %s is complete", out_dir)
         return json.loads((Path(out_dir) / "summary.json").read_text())
-    rows = completed_rows(scene, Path(out_dir)) if resume else []
     if not scene.solver.target_error:
         final, solver, _ = _run_level(scene, Path(out_dir), comm, write_fields, rows, t_start)
     else:

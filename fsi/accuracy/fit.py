@@ -61,11 +61,6 @@ def check(scene: Scene, data: Data, keys: list[str]) -> None:
     if data.kind == "profile" and not device.profile:
         raise SceneError(f"data file '{data.path}' is a membrane profile, but the "
                          f"{device.name} device has none")
-    if data.quantity.startswith("displacement_"):
-        probe = data.quantity[len("displacement_"):-2]
-        if probe != "A" or device.name != "turek-hron":
-            raise SceneError(f"data file '{data.path}': {data.quantity} needs a device with "
-                             f"probe point {probe} (turek-hron)")
     check_against(data, scene.geometry.L)
 
 
@@ -132,6 +127,12 @@ class Model:
 def _start(scene: Scene, data: Data, keys: list[str], comm: MPI.Comm) -> Model:
     """The scene solved at the data's points from rest, at its own parameter values."""
     solver = build(scene, comm)
+    if data.quantity.startswith("displacement_"):
+        probe = data.quantity[len("displacement_"):-2]
+        if probe not in solver.disc.domain.probes:
+            raise SceneError(f"data file '{data.path}': {data.quantity} needs a device with "
+                             f"probe point {probe} (the {scene.geometry.device} device has "
+                             f"{', '.join(solver.disc.domain.probes) or 'none'})")
     states = []
     if data.kind == "profile":
         solve_scene(solver)
