@@ -37,7 +37,7 @@ thin-walls: setup
 	$(ENV) python benchmarks/thin_walls_3d.py --docs docs/performance.md
 
 # Error estimates against true errors on each benchmark family (not a test); regenerates
-# docs/error_estimate.md's table. About 3 minutes.
+# docs/error_estimate.md's table. About 7 minutes.
 error-estimate: setup
 	$(ENV) python benchmarks/error_estimate.py --docs docs/error_estimate.md
 

@@ -8,7 +8,7 @@ estimate's cost against the run's.
     scripts/fsi-env python benchmarks/error_estimate.py [--quick] [--out DIR] [--docs FILE]
 
 Prints a table, writes error_estimate.json and, with --docs, the table in
-docs/error_estimate.md. About 3 minutes (--quick: the paper scene alone, 20 s).
+docs/error_estimate.md. About 7 minutes (--quick: the paper scene alone, 20 s).
 """
 
 from __future__ import annotations
@@ -95,16 +95,19 @@ def measure_family(fam: Family) -> dict:
         Q = _value(summary, q)
         series = [est["coarse"][q], Q] + [f[q] for f in finer]
         p = observed_order(*series[-3:])
-        if q in fam.published:
-            reference, source = fam.published[q], "published"
-        else:
-            reference = series[-1] + (series[-1] - series[-2]) / (2**p - 1)
-            source = f"extrapolated (order {p:.2f})"
+        extrapolated = series[-1] + (series[-1] - series[-2]) / (2**p - 1)
+        # Against the published value where there is one (it carries its own uncertainty,
+        # 0.1-0.5 % for Turek & Hron), and always against the family's own finer meshes.
+        reference = fam.published.get(q, extrapolated)
         true = abs(Q - reference) / abs(reference)
+        own = abs(Q - extrapolated) / abs(extrapolated)
         estimate = est["relative"][q]
-        rows.append({"quantity": q, "value": Q, "reference": reference, "source": source,
-                     "true_error": true, "estimate": estimate, "observed_order": p,
-                     "ratio": estimate / true if true > 0 else math.inf, "series": series})
+        rows.append({"quantity": q, "value": Q, "reference": reference,
+                     "source": "published" if q in fam.published else "extrapolated",
+                     "extrapolated": extrapolated, "true_error": true, "own_error": own,
+                     "estimate": estimate, "observed_order": p,
+                     "ratio": estimate / true if true > 0 else math.inf,
+                     "own_ratio": estimate / own if own > 0 else math.inf, "series": series})
     return {"family": fam.name, "dofs": summary["dofs"], "coarse_dofs": est["coarse_dofs"],
             "order": p_dev, "run_s": summary["build_time_s"] + summary["solve_time_s"],
             "estimate_s": est["time_s"], "cost_fraction": est["cost_fraction"],
@@ -124,21 +127,28 @@ def _value(summary: dict, q: str) -> float:
     return summary[q]
 
 
+def _ratio(r: float) -> str:
+    return f"{r:.2f}" + ("" if 0.5 <= r <= 2.0 else " (outside 0.5-2)")
+
+
 def table(result: dict) -> str:
-    lines = ["| family | quantity | dofs (coarse) | estimate | true error | estimate / true "
-             "| observed order | reference | estimate cost |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| family | quantity | dofs (coarse) | estimate | true error (reference) | "
+             "estimate / true | error against its own finer meshes | estimate / that | "
+             "observed order | estimate cost |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for fam in result["families"]:
         for r in fam["rows"]:
-            within = "" if 0.5 <= r["ratio"] <= 2.0 else " (outside 0.5-2)"
             lines.append(
-                f"| {fam['family']} | {r['quantity']} | {fam['dofs']:,} ({fam['coarse_dofs']:,})"
-                f" | {r['estimate']:.2e} | {r['true_error']:.2e} | {r['ratio']:.2f}{within} | "
-                f"{r['observed_order']:.2f} | "
-                f"{r['source']} | {fam['estimate_s']:.2f} s = {fam['cost_fraction']:.0%} |")
-    lines.append("")
-    lines.append("Orders assumed (Device.order): " + ", ".join(
-        f"{f['family']} {f['order']:g}" for f in result["families"]) + ".")
+                f"| {fam['family']} | {r['quantity']} | {fam['dofs']:,} "
+                f"({fam['coarse_dofs']:,}) | {r['estimate']:.2e} | {r['true_error']:.2e} "
+                f"({r['source']}) | {_ratio(r['ratio'])} | {r['own_error']:.2e} | "
+                f"{_ratio(r['own_ratio'])} | {r['observed_order']:.2f} | "
+                f"{fam['estimate_s']:.2f} s = {fam['cost_fraction']:.0%} |")
+    lines += ["", "Orders assumed (Device.order): " + ", ".join(
+        f"{f['family']} {f['order']:g}" for f in result["families"]) + ". Finer meshes: "
+        "every cell halved once more than the demo mesh (the paper scene: twice); the "
+        "observed order is that of the coarse, demo and finer meshes (the paper scene: the "
+        "last three)."]
     return "\n".join(lines)
 
 

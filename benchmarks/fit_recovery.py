@@ -80,7 +80,7 @@ def table(result: dict) -> str:
         "| data | trials | 95 % interval holds the true E | error of E | interval half-width "
         "| mesh's shift of E | time per fit |",
         "|---|---|---|---|---|---|---|",
-        f"| no noise | 1 | {'yes' if result['rows'][0]['holds'] else 'no'} | "
+        "| no noise | 1 | - (no residual: an interval of zero width) | "
         f"{result['noise_free_error']:+.1e} | - | {result['rows'][0]['mesh_shift']:+.1e} | "
         f"{result['rows'][0]['time_s']:.1f} s |",
         f"| {result['noise']:.0%} noise | {result['trials']} | {result['holds']} of "
@@ -94,9 +94,16 @@ def main(argv=None) -> dict:
     p.add_argument("--trials", type=int, default=20)
     p.add_argument("--out", type=Path, default=ROOT / "results" / "fit_recovery")
     p.add_argument("--docs", type=Path, default=None)
+    p.add_argument("--table-only", action="store_true",
+                   help="redo the table from the last run's fit_recovery.json")
     args = p.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    result = measure(args.trials)
+    if args.table_only:
+        import json
+
+        result = json.loads((args.out / "fit_recovery.json").read_text())
+    else:
+        result = measure(args.trials)
     from fsi.report.scripts import publish
 
     publish(result, table(result), args.out / "fit_recovery.json", args.docs, "fit-recovery")

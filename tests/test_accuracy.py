@@ -59,6 +59,26 @@ def observables_of(solver):
     return observables(solver.disc)
 
 
+def test_sweep_values_each_get_an_estimate(shared_tmp):
+    """Every value of a continuation sweep has its estimate, in the summary and sweep.csv; the
+    last one is the summary's own."""
+    from fsi.report.plots import read_rows
+
+    scene = coarse(**{"solver.error_estimate": "on", "sweep.parameter":
+                      "load.external_pressure", "sweep.values": [4e3, 8e3]})
+    summary = run(scene, shared_tmp, write_fields=False)
+    rows = read_rows(shared_tmp / "sweep.csv")
+    assert [r["value"] for r in rows] == [4e3, 8e3]
+    assert all(r["error_max_deflection"] > 0 for r in rows)
+    assert rows[-1]["error_max_deflection"] == pytest.approx(
+        summary["error_estimate"]["relative"]["max_deflection"], rel=1e-9)
+    # The first value's estimate is that of a single solve at it.
+    single = run(coarse(**{"solver.error_estimate": "on", "load.external_pressure": 4e3}),
+                 shared_tmp / "single", write_fields=False)["error_estimate"]
+    assert rows[0]["error_max_deflection"] == pytest.approx(
+        single["relative"]["max_deflection"], rel=1e-4)
+
+
 def test_auto_estimate_is_skipped_where_it_costs_too_much(shared_tmp):
     summary = run(coarse(), shared_tmp, write_fields=False)
     est = summary["error_estimate"]
