@@ -235,6 +235,16 @@ def test_parameters_without_exact_sensitivities_are_refused(key, words, shared_t
                  "--parameter", key, "--out", str(shared_tmp / "fit")]) == 2
 
 
+def test_parameter_the_data_do_not_depend_on_is_refused(shared_tmp):
+    """No flow: the fluid's density does not act on the wall."""
+    from fsi.accuracy.fit import FitFailed
+
+    scene = coarse(**{"fluid.inlet_velocity": 0.0})
+    path = synthetic_profile(shared_tmp / "profile.csv", scene)
+    with pytest.raises(FitFailed, match="do not depend on --parameter 'fluid.density'"):
+        fit(scene, measured.read(path, 1), ["fluid.density"])
+
+
 def test_fit_command_writes_its_results(shared_tmp, comm):
     scene_file = ROOT / "demos" / "microchannel_2d.toml"
     scene = load_scene(scene_file, ["fluid.inlet_velocity=0.0", "mesh.corner_factor=2.0"])

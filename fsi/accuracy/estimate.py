@@ -171,6 +171,8 @@ def estimate(scene: Scene, rows: list[dict], comm: MPI.Comm, run_time: float, di
     mode = scene.solver.error_estimate
     if mode == "auto" and scene.solver.target_error:
         mode = "on"  # a target needs the estimate whatever it costs
+    # Every rank must decide alike (the coarse solve is collective): the slowest rank's time.
+    run_time = comm.allreduce(run_time, op=MPI.MAX)
     if previous:
         coarse, why = coarser(scene, device)
     else:

@@ -158,12 +158,20 @@ def fit(scene: Scene, data: Data, keys: list[str], comm: MPI.Comm = MPI.COMM_WOR
     content (FitFailed if it cannot converge)."""
     check(scene, data, keys)
     t0 = time.perf_counter()
-    model = _start(scene, data, keys, comm)
+    try:
+        model = _start(scene, data, keys, comm)
+        m, J = model.evaluate()
+    except (ContinuationError, RuntimeError) as err:  # SolveError and PETScError included
+        raise FitFailed(f"the scene does not solve at its own parameter values, the fit's "
+                        f"start: {err}") from None
     p0 = model.values.copy()
     y = data.y
-    m, J = model.evaluate()
     r = m - y
     Js = J * p0  # d m / d theta, theta = p / p0
+    flat = [k for k, col in zip(keys, Js.T) if not np.any(col)]
+    if flat:
+        raise FitFailed(f"the data do not depend on --parameter {flat[0]!r} in this scene "
+                        "(its sensitivity is zero): it cannot be fitted")
     cost = float(r @ r)
     lam, converged, iterations, solves = 1e-3, False, 0, 1
     for iterations in range(1, MAX_ITERATIONS + 1):
@@ -181,7 +189,7 @@ def fit(scene: Scene, data: Data, keys: list[str], comm: MPI.Comm = MPI.COMM_WOR
             solves += 1
             r_new = m_new - y
             cost_new = float(r_new @ r_new)
-        except ContinuationError as err:
+        except (ContinuationError, RuntimeError) as err:  # no solution there, or no tangent
             log.info("fit: no solution at %s (%s); smaller step", trial * p0, err)
             cost_new = np.inf
         if cost_new <= cost:

@@ -53,8 +53,13 @@ def tangent(solver, key: str, value: float) -> PETSc.Vec:
     name = f"dF_{key}"
     if name not in disc.compiled:
         form, factors = residual_derivative(disc, key, value)
-        disc.compiled[name] = (fem.form(form), factors)
+        # None where the residual does not depend on the key (a fluid's density with no flow)
+        disc.compiled[name] = (fem.form(form) if form.integrals() else None, factors)
     form, factors = disc.compiled[name]
+    if form is None:  # the solution does not move with the key
+        zero = problem.x.duplicate()
+        zero.set(0.0)
+        return zero
     for f, (_, dc) in zip(factors, disc.coefficients.derivatives(key, value)):
         f.value = dc
     rhs = fem_petsc.assemble_vector(form)

@@ -259,6 +259,9 @@ def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None
         _continue(solver, system, values[0], values[1:], sweep_control, at_target)
 
 
+CARRIED_MAX_ITERATIONS = 10
+
+
 def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport | None:
     """Newton at the full load from `initial` carried onto this mesh; None (and the Newton
     iterations still counted) where it does not converge to a valid state."""
@@ -266,8 +269,10 @@ def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport
     interpolate_state(solver.disc.state, initial)
     # The carried state starts with a residual far smaller than rest's, so a tolerance
     # relative to it would stop sooner than a solve from rest: only the absolute one counts.
+    # A good start converges in a few iterations; one that needs more is left for the ramp.
     s = solver.scene.solver
-    solver.problem.set_tolerances(rtol=0.0, atol=s.atol, max_it=s.max_iterations)
+    solver.problem.set_tolerances(rtol=0.0, atol=s.atol,
+                                  max_it=min(s.max_iterations, CARRIED_MAX_ITERATIONS))
     try:
         report = system.solve()
     finally:
