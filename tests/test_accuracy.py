@@ -119,26 +119,30 @@ def test_target_error_needs_an_estimate_and_a_refinable_mesh(shared_tmp):
                       "sweep.values": [0, 1]}), shared_tmp)
 
 
-@pytest.mark.parametrize("key", ["wall.youngs_modulus", "load.external_pressure"])
+@pytest.mark.parametrize("key", ["wall.youngs_modulus", "load.external_pressure",
+                                 "fluid.viscosity"])
 def test_sensitivities_match_finite_differences(key):
-    """The exact tangent's profile and max deflection against central differences."""
+    """The exact tangent's profile, max deflection and pressure drop against central
+    differences (the viscosity also acts on the unmeshed channel's drop directly)."""
     solver = solved(coarse())
     disc = solver.disc
     x = np.linspace(-4e-4, 4e-4, 5)
     p0 = solver.scene.get(key)
     du = tangent(solver, key, p0)
-    exact = np.concatenate([model_derivatives(disc, "profile", du, x),
-                            model_derivatives(disc, "max_deflection", du)])
+    quantities = [("profile", x), ("max_deflection", None), ("pressure_drop", None)]
+    exact = [model_derivatives(disc, q, du, xs, key, p0) for q, xs in quantities]
     system = ParameterSystem(solver.problem, disc.coefficients, key)
     solver.problem.set_tolerances(rtol=1e-14, atol=1e-13, max_it=10)
     values = []
     for h in (1e-4, -1e-4):
         system.set_parameter(p0 * (1 + h))
         assert system.solve().converged
-        values.append(np.concatenate([model_values(disc, "profile", x),
-                                      model_values(disc, "max_deflection")]))
-    fd = (values[0] - values[1]) / (2e-4 * p0)
-    assert np.max(np.abs(fd - exact)) <= 1e-6 * np.max(np.abs(fd))
+        values.append([model_values(disc, q, xs) for q, xs in quantities])
+    for k, (q, _) in enumerate(quantities):
+        fd = (values[0][k] - values[1][k]) / (2e-4 * p0)
+        if q == "profile" and key == "fluid.viscosity":
+            continue  # the deflection hardly moves with the viscosity: differences are noise
+        assert np.max(np.abs(fd - exact[k])) <= 1e-6 * np.max(np.abs(fd)), q
 
 
 def synthetic_profile(path, scene, noise=0.0, seed=0, points=10):
@@ -199,6 +203,22 @@ def test_curve_fit_recovers_the_modulus(shared_tmp, comm):
                                                                                  rel=1e-6)
 
 
+def test_pressure_flow_fit_recovers_the_modulus(shared_tmp, comm):
+    """A Δp-Q curve (flow rate, pressure drop) of the model at 1.7 MPa, fitted from 1.95."""
+    scene = coarse(**{"wall.youngs_modulus": 1.7e6, "sweep.parameter": "fluid.inlet_velocity",
+                      "sweep.values": [2e-3, 6e-3, 10e-3]})
+    rows = run(scene, shared_tmp / "sweep", write_fields=False)["sweep"]
+    path = shared_tmp / "dpq.csv"
+    if comm.rank == 0:
+        path.write_text("flow_rate_m^2/s,pressure_drop_Pa\n" + "".join(
+            f"{r['value'] * 200e-6!r},{r['pressure_drop']!r}\n" for r in rows))
+    comm.barrier()
+    start = coarse()
+    result = fit(start, measured.read(path, 1), ["wall.youngs_modulus"])
+    assert result["parameters"]["wall.youngs_modulus"]["value"] == pytest.approx(1.7e6,
+                                                                                 rel=1e-6)
+
+
 @pytest.mark.parametrize("text, words", [
     ("x_m,deflection_m,extra\n0,1\n", "two columns"),
     ("x_um,deflection_m\n0,1e-6\n1,2e-6\n", "in um"),
@@ -207,6 +227,8 @@ def test_curve_fit_recovers_the_modulus(shared_tmp, comm):
     ("x_m,deflection_m\n0,1e-6\n2e-3,1e-6\n", "outside the membrane"),
     ("time,max_deflection\n0,1e-6\n1,2e-6\n", "continuable scene key"),
     ("external_pressure,drag\n0,1e-6\n1,2e-6\n", "second column"),
+    ("flow_rate,max_deflection\n0,1e-6\n1,2e-6\n", "pressure drop"),
+    ("flow_rate_m^2/s,pressure_drop_kPa\n0,1\n1,2\n", "in kPa"),
     ("x_m,deflection_m\n0,1e-6\n1e-4,abc\n", "not two numbers"),
 ])
 def test_bad_data_is_refused_in_one_line(text, words, shared_tmp, comm):

@@ -3,8 +3,9 @@ units (a unit may be given as a suffix: x_m, external_pressure_Pa).
 
 - a membrane profile: columns x, deflection (the project's own profile.csv is one);
 - a curve: a continuable scene key (load.external_pressure, or external_pressure) and a
-  quantity the fit can model (max_deflection, min_gap, displacement_A_x, displacement_A_y),
-  one solve per row.
+  quantity the fit can model (max_deflection, min_gap, pressure_drop, displacement_A_x,
+  displacement_A_y), one solve per row; or a pressure drop against the flow rate (the Δp-Q
+  curve: flow_rate,pressure_drop), solved at the inlet velocities that give those flow rates.
 
 Anything else (other columns, a non-SI unit, NaN, too few points) is a DataError of one line.
 """
@@ -18,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from fsi.accuracy.sensitivity import SENSITIVE_KEYS
 from fsi.scene import CONTINUABLE, SceneError
 
-QUANTITIES = ("max_deflection", "min_gap", "displacement_A_x", "displacement_A_y")
+QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "displacement_A_x",
+              "displacement_A_y")
 # Units a column may name, and their SI one.
 SI = {"m": "m", "Pa": "Pa", "m^2/s": "m^2/s", "Pa_s": "Pa s", "kg/m^3": "kg/m^3"}
 NOT_SI = {"um": "m", "µm": "m", "mm": "m", "nm": "m", "cm": "m", "kPa": "Pa", "MPa": "Pa",
@@ -38,9 +39,10 @@ class Data:
     kind: str  # "profile" or "curve"
     key: str  # the curve's scene key ("" for a profile)
     quantity: str  # "profile" or one of QUANTITIES
-    x: np.ndarray  # profile positions (m) or the key's values
+    x: np.ndarray  # profile positions (m), the key's values, or flow rates
     y: np.ndarray  # measured deflections (m) or the quantity's values
     columns: tuple[str, str]
+    flow_rate: bool = False  # x is the flow rate (the key, fluid.inlet_velocity, follows)
 
 
 def _name_and_unit(column: str, path: Path) -> tuple[str, str]:
@@ -76,8 +78,14 @@ def read(path: Path, parameters: int) -> Data:
         raise DataError(f"data file '{path}': header {','.join(header)!r} must name two "
                         "columns (x,deflection or a scene key and a quantity)")
     (a, _), (b, _) = (_name_and_unit(c, path) for c in header)
+    flow = a == "flow_rate"
     if (a, b) == ("x", "deflection"):
         kind, key, quantity = "profile", "", "profile"
+    elif flow and b != "pressure_drop":
+        raise DataError(f"data file '{path}': a flow rate's curve is of the pressure drop "
+                        f"(flow_rate,pressure_drop), not of '{header[1]}'")
+    elif flow:
+        kind, key, quantity = "curve", "fluid.inlet_velocity", "pressure_drop"
     else:
         key = _scene_key(a)
         if key is None:
@@ -104,9 +112,9 @@ def read(path: Path, parameters: int) -> Data:
         raise DataError(f"data file '{path}': {len(values)} data points, a fit of "
                         f"{parameters} parameter(s) needs at least {need}")
     xy = np.array(values)
-    if kind == "curve" and key in SENSITIVE_KEYS and np.any(xy[:, 0] < 0):
-        raise DataError(f"data file '{path}': {key} values must be >= 0")
-    return Data(path, kind, key, quantity, xy[:, 0], xy[:, 1], (header[0], header[1]))
+    if kind == "curve" and np.any(xy[:, 0] < 0):
+        raise DataError(f"data file '{path}': {header[0]} values must be >= 0")
+    return Data(path, kind, key, quantity, xy[:, 0], xy[:, 1], (header[0], header[1]), flow)
 
 
 def check_against(data: Data, length: float) -> None:

@@ -15,6 +15,8 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+import ufl
+from dolfinx import fem
 from mpi4py import MPI
 
 from fsi.accuracy.data import Data, check_against
@@ -25,6 +27,7 @@ from fsi.report.observables import membrane_profile
 from fsi.scene import Scene, SceneError, apply_overrides
 from fsi.solve import ParameterSystem, build, solve_scene
 from fsi.solve.continuation import ContinuationError, StepControl, natural
+from geometry import Marker
 
 log = logging.getLogger(__name__)
 
@@ -73,9 +76,10 @@ class Model:
     keys: list[str]
     values: np.ndarray  # current parameter values (SI)
     states: list  # PETSc vectors: one (profile) or one per data point (curve)
+    at: np.ndarray | None = None  # a curve's values of data.key (inlet velocities for Q)
 
     def points(self) -> list:
-        return [None] if self.data.kind == "profile" else list(self.data.x)
+        return [None] if self.data.kind == "profile" else list(self.at)
 
     def move(self, new: np.ndarray) -> None:
         """Every data state carried to the parameters `new` by continuation (each key in
@@ -110,7 +114,8 @@ class Model:
             columns = []
             for j, key in enumerate(self.keys):
                 du = tangent(self.solver, key, self.values[j])
-                columns.append(model_derivatives(disc, self.data.quantity, du, xs))
+                columns.append(model_derivatives(disc, self.data.quantity, du, xs, key,
+                                                 self.values[j]))
                 du.destroy()
             J.append(np.column_stack(columns))
         return np.concatenate(m), np.vstack(J)
@@ -137,9 +142,11 @@ def _start(scene: Scene, data: Data, keys: list[str], comm: MPI.Comm) -> Model:
     if data.kind == "profile":
         solve_scene(solver)
         states.append(solver.problem.get_state())
-    else:
-        order = np.argsort(data.x, kind="stable")
-        x_sorted = [float(v) for v in data.x[order]]
+    at = None
+    if data.kind == "curve":
+        at = data.x / inflow_per_velocity(solver) if data.flow_rate else data.x.copy()
+        order = np.argsort(at, kind="stable")
+        x_sorted = [float(v) for v in at[order]]
         swept = apply_overrides(scene, {"sweep.parameter": data.key,
                                         "sweep.values": x_sorted})
         solver.scene = swept
@@ -150,7 +157,22 @@ def _start(scene: Scene, data: Data, keys: list[str], comm: MPI.Comm) -> Model:
         states = [None] * len(order)
         for k, i in enumerate(order):
             states[i] = by_order[k]
-    return Model(solver, data, keys, np.array([scene.get(k) for k in keys]), states)
+    return Model(solver, data, keys, np.array([scene.get(k) for k in keys]), states, at)
+
+
+def inflow_per_velocity(solver) -> float:
+    """The flow rate per unit mean inlet velocity (m^2 per unit width in 2D, m^2 in 3D): the
+    inlet's area, which the discrete inflow carries exactly (fsi.fem.inflow)."""
+    disc = solver.disc
+    msh = disc.mesh.mesh
+    ds = ufl.Measure("ds", domain=msh, subdomain_data=disc.mesh.facet_tags)
+    area = msh.comm.allreduce(fem.assemble_scalar(fem.form(
+        fem.Constant(msh, 1.0) * ds(Marker.INLET))), op=MPI.SUM)
+    if disc.parts.get("velocity") is None or area == 0.0:
+        raise SceneError(f"a flow rate's data need a device with an inflow, not the "
+                         f"{solver.scene.geometry.device} device without one")
+    mirror = 2.0 if disc.domain.half_width else 1.0
+    return area * mirror * disc.scales.length ** (msh.geometry.dim - 1)
 
 
 def fit(scene: Scene, data: Data, keys: list[str], comm: MPI.Comm = MPI.COMM_WORLD) -> dict:
@@ -238,7 +260,7 @@ def _result(model: Model, data: Data, keys, r, Js, p0, iterations, solves) -> di
     return {"parameters": params, "residual_norm": float(np.sqrt(r @ r)),
             "residual_rms": float(np.sqrt(r @ r / n)), "points": n, "iterations": iterations,
             "solves": solves, "data": str(data.path), "kind": data.kind,
-            "quantity": data.quantity, "key": data.key or None,
+            "quantity": data.quantity, "key": data.key or None, "columns": list(data.columns),
             "x": [float(v) for v in data.x], "measured": [float(v) for v in data.y],
             "model": [float(v) for v in model_y], "model_profile": curve or None}
 
@@ -263,8 +285,8 @@ def _discretisation(scene: Scene, model: Model, Js, p0, comm, fine_m: np.ndarray
                 initial=model.solver.disc.state)
             coarse_m = got[0]
         else:
-            order = np.argsort(data.x, kind="stable")
-            values = [float(v) for v in data.x[order]]
+            order = np.argsort(model.at, kind="stable")
+            values = [float(v) for v in model.at[order]]
             solver.scene = apply_overrides(coarse, {"sweep.parameter": data.key,
                                                     "sweep.values": values})
             solve_scene(solver, lambda v, rep, i: got.append(

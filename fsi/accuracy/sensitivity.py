@@ -20,7 +20,7 @@ from ufl.algorithms.apply_derivatives import apply_derivatives
 from ufl.constantvalue import Zero
 
 from fsi.report import forces
-from fsi.report.observables import membrane_profile, peak, trace_at
+from fsi.report.observables import membrane_profile, peak, pressure_drop, trace_at
 
 # Keys whose solutions have exact tangents: they change constants of the forms only (the
 # inlet velocity and the membrane tension also set boundary values, which the tangent leaves
@@ -99,7 +99,10 @@ class State:
 
 def model_values(disc, quantity: str, x: np.ndarray | None = None) -> np.ndarray:
     """What the fit compares with data, from the current state: the deflection at the data's
-    x ("profile"), or one observable ("max_deflection", "min_gap", "displacement_<P>_x|y")."""
+    x ("profile"), or one observable ("max_deflection", "min_gap", "pressure_drop",
+    "displacement_<P>_x|y")."""
+    if quantity == "pressure_drop":
+        return np.array([pressure_drop(disc)])
     if quantity == "profile":
         X, d = membrane_profile(disc)
         return np.array([trace_at(X, d, xi) for xi in x])
@@ -113,9 +116,22 @@ def model_values(disc, quantity: str, x: np.ndarray | None = None) -> np.ndarray
     return np.array([forces.displacement_at(disc, name, disc.domain.probes[name])[axis]])
 
 
-def model_derivatives(disc, quantity: str, du: PETSc.Vec,
-                      x: np.ndarray | None = None) -> np.ndarray:
-    """d model_values / d(key), given the tangent du of the current state."""
+def _unmeshed_drop(disc) -> float:
+    """The Poiseuille drop of the rigid channel upstream that is not meshed (Pa): the part of
+    the pressure drop that is not a function of the state."""
+    removed = disc.coefficients.poiseuille_drop_value(disc.domain.removed_upstream)
+    return removed * disc.scales.stress
+
+
+def model_derivatives(disc, quantity: str, du: PETSc.Vec, x: np.ndarray | None = None,
+                      key: str = "", value: float = 0.0) -> np.ndarray:
+    """d model_values / d(key) at `value`, given the tangent du of the current state."""
+    if quantity == "pressure_drop":
+        offset = _unmeshed_drop(disc)
+        with State(disc, du):
+            linear = pressure_drop(disc) - offset
+        # The unmeshed drop is 12 eta U L / H^2: its own derivative in the viscosity.
+        return np.array([linear + (offset / value if key == "fluid.viscosity" else 0.0)])
     if quantity in ("max_deflection", "min_gap"):
         X, d = membrane_profile(disc)
         x_peak = peak(X, d)[1]

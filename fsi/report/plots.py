@@ -98,10 +98,10 @@ def plot_fit(folder: Path) -> Path:
     x, measured, model = (np.array(fit[k]) for k in ("x", "measured", "model"))
     order = np.argsort(x)
     profile = fit["kind"] == "profile"
-    xscale, xlabel = (1e3, "x [mm]") if profile else (1.0, fit["key"])
-    # Every quantity a fit models is a length (deflection, gap, displacement).
-    yscale = 1e6
-    ylabel = PROFILE_Y if profile else f"{fit['quantity'].replace('_', ' ')} [µm]"
+    xscale, xlabel = (1e3, "x [mm]") if profile else (1.0, fit["columns"][0])
+    # Every quantity a fit models is a length (deflection, gap, displacement) but one.
+    yscale, unit = (1.0, "Pa") if fit["quantity"] == "pressure_drop" else (1e6, "µm")
+    ylabel = PROFILE_Y if profile else f"{fit['quantity'].replace('_', ' ')} [{unit}]"
     shift = (fit.get("discretisation") or {}).get("relative_parameter_shift", {})
     parts = []
     for key, p in fit["parameters"].items():
