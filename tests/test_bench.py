@@ -64,3 +64,22 @@ def test_generated_block_is_replaced_or_refused(tmp_path):
     assert doc.read_text() == "head\n<!-- x:begin -->\nnew\n<!-- x:end -->\ntail\n"
     with pytest.raises(ValueError, match="y:begin"):
         replace_generated(doc, "y", "new")  # a report without the block is not overwritten
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="writes the report once, serially")
+def test_error_estimate_and_fit_recovery_smoke(tmp_path):
+    """The estimate benchmark (the paper scene alone) and the fit recovery (two trials): their
+    JSON and the docs blocks they rewrite."""
+    docs = tmp_path / "error_estimate.md"
+    docs.write_text("<!-- error-estimate:begin -->\nold\n<!-- error-estimate:end -->\n"
+                    "<!-- fit-recovery:begin -->\nold\n<!-- fit-recovery:end -->\n")
+    est = load_script(ROOT / "benchmarks" / "error_estimate.py").main(
+        ["--quick", "--out", str(tmp_path), "--docs", str(docs)])
+    rows = est["families"][0]["rows"]
+    assert {r["quantity"] for r in rows} == {"max_deflection", "pressure_drop"}
+    assert all(r["estimate"] > 0 and r["true_error"] > 0 for r in rows)
+    rec = load_script(ROOT / "benchmarks" / "fit_recovery.py").main(
+        ["--trials", "2", "--out", str(tmp_path), "--docs", str(docs)])
+    assert rec["trials"] == 2 and abs(rec["noise_free_error"]) < 1e-6
+    text = docs.read_text()
+    assert "\nold\n" not in text and "| paper scene" in text and "| 1% noise | 2 |" in text
