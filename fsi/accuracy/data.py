@@ -3,8 +3,9 @@ units (a unit may be given as a suffix: x_m, external_pressure_Pa).
 
 - a membrane profile: columns x, deflection (the project's own profile.csv is one);
 - a curve: a continuable scene key (load.external_pressure, or external_pressure) and a
-  quantity the fit can model (max_deflection, min_gap, pressure_drop, displacement_A_x,
-  displacement_A_y), one solve per row; or a pressure drop against the flow rate (the Δp-Q
+  quantity the fit can model (max_deflection, min_gap, pressure_drop, flow_rate,
+  displacement_A_x, displacement_A_y), one solve per row (inlet_pressure,flow_rate: the
+  pressure-controller's Δp-Q curve); or a pressure drop against the flow rate (the Δp-Q
   curve: flow_rate,pressure_drop), solved at the inlet velocities that give those flow rates.
 
 Anything else (other columns, a non-SI unit, NaN, too few points) is a DataError of one line.
@@ -21,7 +22,7 @@ import numpy as np
 
 from fsi.scene import CONTINUABLE, SceneError
 
-QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "displacement_A_x",
+QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "flow_rate", "displacement_A_x",
               "displacement_A_y")
 # Units a column may name, and their SI one.
 SI = {"m": "m", "Pa": "Pa", "m^2/s": "m^2/s", "Pa_s": "Pa s", "kg/m^3": "kg/m^3"}

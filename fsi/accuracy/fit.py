@@ -64,6 +64,10 @@ def check(scene: Scene, data: Data, keys: list[str]) -> None:
     if data.kind == "profile" and not device.profile:
         raise SceneError(f"data file '{data.path}' is a membrane profile, but the "
                          f"{device.name} device has none")
+    if data.flow_rate and scene.pressure_controlled:
+        raise SceneError(f"data file '{data.path}': a flow rate's curve needs the flow set by "
+                         "the inlet velocity, but the scene sets fluid.inlet_pressure; give "
+                         "inlet_pressure,flow_rate instead")
     check_against(data, scene.geometry.L)
 
 
@@ -131,7 +135,14 @@ class Model:
 
 def _start(scene: Scene, data: Data, keys: list[str], comm: MPI.Comm) -> Model:
     """The scene solved at the data's points from rest, at its own parameter values."""
-    solver = build(scene, comm)
+    # A curve's key is built in as a sweep of it (a pressure-controlled inlet changes the
+    # conditions, not only a constant); a flow rate's key, the inlet velocity, is known after.
+    built = scene
+    if data.kind == "curve" and not data.flow_rate:
+        built = apply_overrides(scene, {"sweep.parameter": data.key,
+                                        "sweep.values": sorted(float(v) for v in data.x)})
+    solver = build(built, comm)
+    solver.scene = scene
     if data.quantity.startswith("displacement_"):
         probe = data.quantity[len("displacement_"):-2]
         if probe not in solver.disc.domain.probes:
@@ -275,20 +286,19 @@ def _discretisation(scene: Scene, model: Model, Js, p0, comm, fine_m: np.ndarray
     if coarse is None:
         return {"status": "off", "why": why}
     data = model.data
+    if data.kind == "curve":  # built with its sweep, as the fine model was (_start)
+        order = np.argsort(model.at, kind="stable")
+        values = [float(v) for v in model.at[order]]
+        coarse = apply_overrides(coarse, {"sweep.parameter": data.key, "sweep.values": values})
     solver = build(coarse, comm)
     try:
         got = []
-        xs = data.x if data.kind == "profile" else None
         if data.kind == "profile":
             solve_scene(solver, lambda v, rep, i: got.append(
-                model_values(solver.disc, data.quantity, xs)),
+                model_values(solver.disc, data.quantity, data.x)),
                 initial=model.solver.disc.state)
             coarse_m = got[0]
         else:
-            order = np.argsort(model.at, kind="stable")
-            values = [float(v) for v in model.at[order]]
-            solver.scene = apply_overrides(coarse, {"sweep.parameter": data.key,
-                                                    "sweep.values": values})
             solve_scene(solver, lambda v, rep, i: got.append(
                 model_values(solver.disc, data.quantity)), values)
             coarse_m = np.empty(len(values))

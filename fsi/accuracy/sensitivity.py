@@ -20,13 +20,14 @@ from ufl.algorithms.apply_derivatives import apply_derivatives
 from ufl.constantvalue import Zero
 
 from fsi.report import forces
-from fsi.report.observables import membrane_profile, peak, pressure_drop, trace_at
+from fsi.report.observables import flow_rate, membrane_profile, peak, pressure_drop, trace_at
 
 # Keys whose solutions have exact tangents: they change constants of the forms only (the
 # inlet velocity and the membrane tension also set boundary values, which the tangent leaves
 # out; geometry keys move the mesh).
 SENSITIVE_KEYS = ("wall.youngs_modulus", "load.external_pressure", "fluid.viscosity",
-                  "fluid.density", "load.underside_pressure", "load.gravity", "wall.density")
+                  "fluid.density", "load.underside_pressure", "load.gravity", "wall.density",
+                  "fluid.inlet_pressure")
 
 
 def residual_derivative(disc, key: str, value: float) -> tuple[ufl.Form, list]:
@@ -100,9 +101,11 @@ class State:
 def model_values(disc, quantity: str, x: np.ndarray | None = None) -> np.ndarray:
     """What the fit compares with data, from the current state: the deflection at the data's
     x ("profile"), or one observable ("max_deflection", "min_gap", "pressure_drop",
-    "displacement_<P>_x|y")."""
+    "flow_rate", "displacement_<P>_x|y")."""
     if quantity == "pressure_drop":
         return np.array([pressure_drop(disc)])
+    if quantity == "flow_rate":
+        return np.array([flow_rate(disc)])
     if quantity == "profile":
         X, d = membrane_profile(disc)
         return np.array([trace_at(X, d, xi) for xi in x])

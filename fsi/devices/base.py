@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Optional
 
 from fsi.fem.conditions import boundary_condition, mirror_conditions
-from fsi.fem.inflow import inlet_profile
+from fsi.fem.inflow import inlet_conditions
 from fsi.scene import Geometry, Scene, SceneError
 from fsi.scene.physics import Physics, Scales, choose_physics, choose_scales
 from geometry import ChannelDims, Marker, MeshResult
@@ -47,9 +47,7 @@ def channel_conditions(W, result: MeshResult, coefficients, domain: Domain, scen
     walls, mirror conditions on a symmetry plane. W's parts are (v, p, u, ...)."""
     Wv, Wu = W.sub(0), W.sub(2)
     rigid = [Marker.WALL, Marker.OBSTACLE, Marker.CLAMP]
-    bcs = [
-        boundary_condition(Wv, result, [Marker.INLET],
-                           inlet_profile(Wv, coefficients, result, mirror=domain.half_width)),
+    bcs = inlet_conditions(Wv, result, coefficients, domain.half_width) + [
         boundary_condition(Wv, result, rigid),
         boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET] + rigid),
     ]
@@ -83,6 +81,7 @@ class Device:
     # takes the scene (an order that depends on, say, the cell type).
     order: float | Callable[[Scene], float] = 1.0
     coarsens: bool = True  # its mesh can be made with every cell twice as large
+    pressure_inlet: bool = False  # takes fluid.inlet_pressure (a channel with an inlet)
 
     def convergence_order(self, scene: Scene) -> float:
         return self.order(scene) if callable(self.order) else self.order
@@ -114,6 +113,14 @@ class Device:
             raise SceneError(f"scene key 'wall.model' = {w.model!r} is not for "
                              f"geometry.device = {self.name!r} (it takes "
                              f"{', '.join(map(repr, self.wall_models))})")
+        if scene.pressure_controlled and not self.pressure_inlet:
+            raise SceneError(f"scene key 'fluid.inlet_pressure' = "
+                             f"{scene.fluid.inlet_pressure!r} is not for the {self.name} device "
+                             "(channel and channel-3d take it)")
+        if scene.pressure_controlled and w.model in ("membrane", "beam"):
+            raise SceneError(f"scene key 'fluid.inlet_pressure' = "
+                             f"{scene.fluid.inlet_pressure!r} is not available with "
+                             f"wall.model = {w.model!r} (a wall of finite thickness or rigid)")
         if not self.fluid and scene.has_flow:
             raise SceneError(f"scene key 'fluid.inlet_velocity' = "
                              f"{scene.fluid.inlet_velocity!r}: the {self.name} device has no "

@@ -25,7 +25,10 @@ def channel_dims(scene: Scene, scales: Scales) -> tuple[ChannelDims, float, floa
     s = scales.length
     Lu, Ld = g.Lu / s, g.Ld / s
     keep = m.rigid_length * g.H / s
-    Lu_m, Ld_m = (min(Lu, keep), min(Ld, keep)) if m.truncate else (Lu, Ld)
+    # A pressure-controlled inlet meshes the rigid channel whole: the drop of a part not
+    # meshed would depend on the flow rate the run finds.
+    truncate = m.truncate and not scene.pressure_controlled
+    Lu_m, Ld_m = (min(Lu, keep), min(Ld, keep)) if truncate else (Lu, Ld)
     dims = ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=Lu_m, Ld=Ld_m)
     return dims, Lu - Lu_m, Ld - Ld_m
 
@@ -80,6 +83,7 @@ DEVICE = Device(
     roles=ROLES,
     wall_models=("neo-hookean", "saint-venant-kirchhoff", "membrane", "beam", "rigid"),
     cells=cells,
+    pressure_inlet=True,
     # Halving every cell of the paper scene (m1 f1 -> m2 -> m4 -> m8, corner factor 8):
     # max deflection and pressure drop both converge at 1.5 (docs/error_estimate.md).
     order=1.5,

@@ -60,6 +60,7 @@ DEVICE = Device(
     mesh_keys=("fluid_cells", "plane_cells", "half_width", "truncate", "rigid_length"),
     roles=ROLES + (Marker.SYMMETRY,),
     cells=cells,
+    pressure_inlet=True,
     # Not yet measured on a refinement series of this device: first order, the tetrahedral
     # membrane's, so that the estimate errs large.
     order=1.0,

@@ -27,6 +27,8 @@ class Coefficients:
         c = lambda: fem.Constant(mesh, PETSc.ScalarType(0.0))  # noqa: E731
         self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
         self.p_under, self.gravity, self.rho_s, self.tension = c(), c(), c(), c()
+        self.p_in = c()  # a pressure-controlled inlet's pressure
+        self.pressure_inlet = scene.pressure_controlled
         self.ramp.value = 1.0
         # The rigid channel's pressure gradient over plane Poiseuille flow's (the device's:
         # 1/c(W/H) in a duct).
@@ -38,7 +40,8 @@ class Coefficients:
         self._listeners: list[Callable[[], None]] = []
         for key in ("fluid.viscosity", "fluid.density", "wall.youngs_modulus",
                     "load.external_pressure", "load.underside_pressure",
-                    "fluid.inlet_velocity", "load.gravity", "wall.density", "wall.tension"):
+                    "fluid.inlet_velocity", "fluid.inlet_pressure", "load.gravity",
+                    "wall.density", "wall.tension"):
             self.set(key, scene.get(key))
 
     def on_change(self, listener: Callable[[], None]) -> None:
@@ -68,6 +71,8 @@ class Coefficients:
             self.tension.value = value / (s.stress * s.length)
         elif key == "fluid.inlet_velocity":
             self.U0.value = value / s.velocity
+        elif key == "fluid.inlet_pressure":
+            self.p_in.value = value / s.stress
         elif key == "ramp":
             self.ramp.value = value
         else:
@@ -96,6 +101,8 @@ class Coefficients:
             return [(self.pe, 1.0 / s.stress)]
         if key == "load.underside_pressure":
             return [(self.p_under, 1.0 / s.stress)]
+        if key == "fluid.inlet_pressure":
+            return [(self.p_in, 1.0 / s.stress)]
         if key == "load.gravity":
             return [(self.gravity, s.length / s.stress)]
         if key == "wall.density":
@@ -106,6 +113,10 @@ class Coefficients:
     @property
     def pe_load(self):
         return self.ramp * self.pe
+
+    @property
+    def inlet_pressure_load(self):
+        return self.ramp * self.p_in
 
     @property
     def underside_load(self):

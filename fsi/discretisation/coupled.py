@@ -88,7 +88,10 @@ def fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n, p_unit=1.0):
 
     R = momentum(psi) + fluid.continuity(v, p_unit * q, u, dx)
     p_out = c.poiseuille_drop(domain.removed_downstream)
-    return R + fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET)), momentum
+    R += fluid.outflow(v, psi, c.eta, p_out, n, ds(Marker.OUTLET))
+    if c.pressure_inlet:  # the inlet's fully developed flow holds the pressure asked for
+        R += fluid.outflow(v, psi, c.eta, c.inlet_pressure_load, n, ds(Marker.INLET))
+    return R, momentum
 
 
 def mesh_motion_rows(u, phi, msh, scene, domain, dx):

@@ -16,7 +16,7 @@ from fsi.discretisation import walls
 from fsi.discretisation.coupled import fluid_rows
 from fsi.discretisation.system import Discretisation
 from fsi.fem.conditions import boundary_condition, mirror_conditions
-from fsi.fem.inflow import inlet_profile
+from fsi.fem.inflow import inlet_conditions
 from fsi.fem.spaces import measures, mixed_space, p1, p2_vector
 from fsi.fem.submesh import restrict
 from geometry import Marker
@@ -66,9 +66,7 @@ def build_fluid(domain, coefficients, physics, scales, scene) -> Discretisation:
     u = fem.Constant(result.mesh, np.zeros(result.mesh.geometry.dim))  # the mesh does not move
     R, momentum = fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n)
     Wv = W.sub(0)
-    bcs = [
-        boundary_condition(Wv, result, [Marker.INLET],
-                           inlet_profile(Wv, c, result, mirror=domain.half_width)),
+    bcs = inlet_conditions(Wv, result, c, domain.half_width) + [
         boundary_condition(Wv, result, [Marker.WALL, Marker.OBSTACLE, Marker.INTERFACE]),
     ]
     if domain.half_width:

@@ -8,7 +8,7 @@ import ufl
 from dolfinx import fem
 from mpi4py import MPI
 
-from fsi.fem.conditions import facet_extent
+from fsi.fem.conditions import boundary_condition, facet_extent
 from fsi.theory.rigid_channel import duct_profile
 from geometry import Marker, MeshResult
 
@@ -40,6 +40,16 @@ def inlet_profile(W_sub, coefficients, result: MeshResult | None = None, shape=N
     update()
     coefficients.on_change(update)
     return g
+
+
+def inlet_conditions(Wv, result: MeshResult, coefficients, mirror: bool = False) -> list:
+    """The inflow: fully developed at the inlet velocity, or, with a pressure-controlled inlet
+    (its pressure a natural condition of the fluid's rows), parallel to the axis."""
+    if coefficients.pressure_inlet:
+        dim = result.mesh.geometry.dim
+        return [boundary_condition(Wv.sub(k), result, [Marker.INLET]) for k in range(1, dim)]
+    return [boundary_condition(Wv, result, [Marker.INLET],
+                               inlet_profile(Wv, coefficients, result, mirror=mirror))]
 
 
 def _discrete_mean(g: fem.Function, shape, result: MeshResult) -> float:

@@ -95,8 +95,18 @@ class Scene:
                              "wall.model = 'membrane'")
 
     @property
+    def pressure_controlled(self) -> bool:
+        """The inlet holds fluid.inlet_pressure (> 0 at some point of the run) instead of an
+        inflow velocity."""
+        sw = self.sweep
+        return self.fluid.inlet_pressure > 0 or (sw.parameter == "fluid.inlet_pressure"
+                                                 and max(sw.values) > 0)
+
+    @property
     def has_flow(self) -> bool:
         """Whether the fluid moves at some point of the run (the scene or a swept value)."""
+        if self.pressure_controlled:
+            return True
         sw = self.sweep
         return self.fluid.inlet_velocity > 0 or (sw.parameter == "fluid.inlet_velocity"
                                                  and max(sw.values) > 0)

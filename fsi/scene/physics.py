@@ -57,13 +57,24 @@ def _run_values(scene: Scene, key: str) -> list[float]:
     return values
 
 
+def inlet_velocities(scene: Scene) -> list[float]:
+    """The mean inlet velocities of the run: the ones given, or with a pressure-controlled
+    inlet the plane Poiseuille estimate p H^2 / (12 eta (Lu + L + Ld)) of each pressure."""
+    if not scene.pressure_controlled:
+        return _run_values(scene, "fluid.inlet_velocity")
+    g = scene.geometry
+    length = g.Lu + g.L + g.Ld
+    return [p * g.H**2 / (12.0 * eta * length)
+            for p in _run_values(scene, "fluid.inlet_pressure")
+            for eta in _run_values(scene, "fluid.viscosity")]
+
+
 def choose_physics(scene: Scene, length: float) -> Physics:
     """What the scene needs solved; `length` is the device's length scale (its Reynolds
     number's, fsi.devices)."""
     solid = scene.wall.model != "rigid"
     # A membrane or beam wall is a boundary of the fluid: the fluid is always solved.
-    fluid = (max(_run_values(scene, "fluid.inlet_velocity")) > 0
-             or scene.wall.model in ("membrane", "beam"))
+    fluid = (max(inlet_velocities(scene)) > 0 or scene.wall.model in ("membrane", "beam"))
     if not (solid or fluid):
         fluid = True  # a rigid channel without flow still solves (trivially) for the fluid
     mode = scene.fluid.convection
@@ -71,7 +82,7 @@ def choose_physics(scene: Scene, length: float) -> Physics:
         reynolds = max(
             rho * u * length / eta
             for rho in _run_values(scene, "fluid.density")
-            for u in _run_values(scene, "fluid.inlet_velocity")
+            for u in inlet_velocities(scene)
             for eta in _run_values(scene, "fluid.viscosity")
         )
         convection = fluid and reynolds >= STOKES_REYNOLDS
@@ -82,7 +93,7 @@ def choose_physics(scene: Scene, length: float) -> Physics:
 
 def choose_scales(scene: Scene, physics: Physics, length: float) -> Scales:
     H = length
-    velocity = max(_run_values(scene, "fluid.inlet_velocity")) or 1.0
+    velocity = max(inlet_velocities(scene)) or 1.0
     if scene.wall.model == "membrane":
         stress = scene.wall.tension / H  # the pressure a unit curvature (1/H) holds
     elif physics.solid:

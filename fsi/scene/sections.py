@@ -39,6 +39,11 @@ class Fluid:
     viscosity: float = param(0.05, "Pa s", "dynamic viscosity eta", positive)
     density: float = param(1000.0, "kg/m^3", "density rho", non_negative)
     inlet_velocity: float = param(6.6e-3, "m/s", "mean inlet velocity U0", non_negative)
+    inlet_pressure: float = param(
+        0.0, "Pa", "pressure-controlled inlet: when > 0 the inlet holds this pressure (over "
+        "the gauge-0 outlet) instead of the inflow velocity, and the flow rate is an output; "
+        "channel and channel-3d devices, the rigid channel then meshed whole", non_negative,
+    )
     convection: str = param(
         "auto", "-", "'on', 'off' (Stokes) or 'auto' (off when Re = rho U0 H / eta < 1e-3)",
         one_of("auto", "on", "off"),
@@ -206,6 +211,7 @@ CONTINUABLE = (
     "load.external_pressure",
     "load.underside_pressure",
     "fluid.inlet_velocity",
+    "fluid.inlet_pressure",
     "fluid.viscosity",
     "fluid.density",
     "wall.youngs_modulus",
