@@ -24,6 +24,16 @@ def shared_tmp(comm):
     comm.barrier()
 
 
+def write_data(path: Path, header: str, pairs) -> Path:
+    """A two-column data file for `fsi fit` (rank 0 writes; every rank then sees it)."""
+    comm = MPI.COMM_WORLD
+    if comm.rank == 0:
+        path.write_text(header + "\n" + "".join(f"{float(a)!r},{float(b)!r}\n"
+                                                 for a, b in pairs))
+    comm.barrier()
+    return path
+
+
 def coarse(**overrides) -> scenes.Scene:
     """The paper scene on a coarse mesh (tests), with overrides given as key=value."""
     base = {"mesh.membrane_cells": 2, "mesh.fluid_cells": 2, "mesh.corner_factor": 2.0}

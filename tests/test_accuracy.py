@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import ROOT, coarse
+from conftest import ROOT, coarse, write_data
 from fsi import scene as scenes
 from fsi.accuracy import data as measured
 from fsi.accuracy.fit import fit
@@ -154,10 +154,7 @@ def synthetic_profile(path, scene, noise=0.0, seed=0, points=10):
     X, d = membrane_profile(solver.disc)
     y = model_values(solver.disc, "profile", x)
     y = y + noise * d.max() * np.random.default_rng(seed).standard_normal(points)
-    if solver.disc.mesh.mesh.comm.rank == 0:
-        path.write_text("x_m,deflection_m\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(x, y)))
-    solver.disc.mesh.mesh.comm.barrier()
-    return path
+    return write_data(path, "x_m,deflection_m", zip(x, y))
 
 
 def test_fit_recovers_the_modulus(shared_tmp):
@@ -185,38 +182,32 @@ def test_fit_interval_with_noise(shared_tmp):
     assert 1e-3 < (hi - lo) / 2 / E["value"] < 0.05
 
 
-def test_curve_fit_recovers_the_modulus(shared_tmp, comm):
+def test_curve_fit_recovers_the_modulus(shared_tmp):
     """Max deflection against the external pressure, three points of the model at 1.8 MPa."""
     scene = coarse(**{"fluid.inlet_velocity": 0.0, "wall.youngs_modulus": 1.8e6,
                       "sweep.parameter": "load.external_pressure",
                       "sweep.values": [2e3, 5e3, 8e3]})
     rows = run(scene, shared_tmp / "sweep", write_fields=False)["sweep"]
-    path = shared_tmp / "curve.csv"
-    if comm.rank == 0:
-        path.write_text("external_pressure_Pa,max_deflection_m\n" + "".join(
-            f"{r['value']!r},{r['max_deflection']!r}\n" for r in rows))
-    comm.barrier()
+    path = write_data(shared_tmp / "curve.csv", "external_pressure_Pa,max_deflection_m",
+                      [(r["value"], r["max_deflection"]) for r in rows])
     start = scenes.apply_overrides(scene, {"sweep.parameter": "", "sweep.values": [],
                                            "wall.youngs_modulus": 2.2e6})
+    assert fitted_modulus(start, path) == pytest.approx(1.8e6, rel=1e-6)
+
+
+def fitted_modulus(start, path) -> float:
     result = fit(start, measured.read(path, 1), ["wall.youngs_modulus"])
-    assert result["parameters"]["wall.youngs_modulus"]["value"] == pytest.approx(1.8e6,
-                                                                                 rel=1e-6)
+    return result["parameters"]["wall.youngs_modulus"]["value"]
 
 
-def test_pressure_flow_fit_recovers_the_modulus(shared_tmp, comm):
+def test_pressure_flow_fit_recovers_the_modulus(shared_tmp):
     """A Δp-Q curve (flow rate, pressure drop) of the model at 1.7 MPa, fitted from 1.95."""
     scene = coarse(**{"wall.youngs_modulus": 1.7e6, "sweep.parameter": "fluid.inlet_velocity",
                       "sweep.values": [2e-3, 6e-3, 10e-3]})
     rows = run(scene, shared_tmp / "sweep", write_fields=False)["sweep"]
-    path = shared_tmp / "dpq.csv"
-    if comm.rank == 0:
-        path.write_text("flow_rate_m^2/s,pressure_drop_Pa\n" + "".join(
-            f"{r['value'] * 200e-6!r},{r['pressure_drop']!r}\n" for r in rows))
-    comm.barrier()
-    start = coarse()
-    result = fit(start, measured.read(path, 1), ["wall.youngs_modulus"])
-    assert result["parameters"]["wall.youngs_modulus"]["value"] == pytest.approx(1.7e6,
-                                                                                 rel=1e-6)
+    path = write_data(shared_tmp / "dpq.csv", "flow_rate_m^2/s,pressure_drop_Pa",
+                      [(r["value"] * 200e-6, r["pressure_drop"]) for r in rows])
+    assert fitted_modulus(coarse(), path) == pytest.approx(1.7e6, rel=1e-6)
 
 
 @pytest.mark.parametrize("text, words", [

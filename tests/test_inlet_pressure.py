@@ -3,7 +3,7 @@ rigid channel, and the same state as the flow-controlled run that has that press
 
 import pytest
 
-from conftest import ROOT, coarse
+from conftest import ROOT, coarse, write_data
 from fsi import scene as scenes
 from fsi.run import run
 from fsi.scene import SceneError
@@ -56,7 +56,7 @@ def test_bad_inlet_pressure_is_refused(overrides, words, shared_tmp):
         device_for(scene)
 
 
-def test_inlet_pressure_sensitivity_and_fit(shared_tmp, comm):
+def test_inlet_pressure_sensitivity_and_fit(shared_tmp):
     """The flow rate's exact sensitivity to the inlet pressure against central differences,
     and E fitted to a pressure controller's curve (inlet pressure, flow rate)."""
     import numpy as np
@@ -85,11 +85,8 @@ def test_inlet_pressure_sensitivity_and_fit(shared_tmp, comm):
     truth = coarse(**{"fluid.inlet_pressure": 1e3, "wall.youngs_modulus": 1.7e6,
                       "sweep.parameter": "fluid.inlet_pressure", "sweep.values": [1e3, 3e3]})
     rows = run(truth, shared_tmp / "truth", write_fields=False)["sweep"]
-    path = shared_tmp / "pq.csv"
-    if comm.rank == 0:
-        path.write_text("inlet_pressure_Pa,flow_rate_m^2/s\n" + "".join(
-            f"{r['value']!r},{r['flow_rate']!r}\n" for r in rows))
-    comm.barrier()
+    path = write_data(shared_tmp / "pq.csv", "inlet_pressure_Pa,flow_rate_m^2/s",
+                      [(r["value"], r["flow_rate"]) for r in rows])
     result = fit(coarse(), measured.read(path, 1), ["wall.youngs_modulus"])
     assert result["parameters"]["wall.youngs_modulus"]["value"] == pytest.approx(1.7e6,
                                                                                  rel=1e-6)
