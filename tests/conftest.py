@@ -1,4 +1,5 @@
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -22,6 +23,8 @@ def shared_tmp(comm):
     path = comm.bcast(path, root=0)
     yield Path(path)
     comm.barrier()
+    if comm.rank == 0:  # every rank is done with it
+        shutil.rmtree(path, ignore_errors=True)
 
 
 def write_data(path: Path, header: str, pairs) -> Path:
