@@ -79,10 +79,24 @@ def test_sweep_values_each_get_an_estimate(shared_tmp):
         single["relative"]["max_deflection"], rel=1e-4)
 
 
-def test_auto_estimate_is_skipped_where_it_costs_too_much(shared_tmp):
-    summary = run(coarse(), shared_tmp, write_fields=False)
-    est = summary["error_estimate"]
-    assert est["status"] == "off" and "30%" in est["why"]
+def test_auto_estimate_follows_its_cost_rule():
+    """auto: off where the coarse solve's predicted cost exceeds 30 % of the run (a short 2D
+    run, where the fixed cost of a build dominates), on where it does not (a long 3D run);
+    decided from the times given, so the test does not depend on this machine's speed."""
+    from fsi.accuracy.estimate import AUTO_LIMIT, decide, predicted_fraction
+    from fsi.devices import device_for
+
+    scene = coarse()
+    device = device_for(scene)
+    skipped, why = decide("auto", device, scene, run_time=0.2, dim=2)
+    assert skipped is None and f"{AUTO_LIMIT:.0%}" in why and "'on'" in why
+    assert decide("on", device, scene, run_time=0.2, dim=2)[0] is not None
+    assert decide("off", device, scene, run_time=100.0, dim=2)[0] is None
+    plate = demo("membrane_3d.toml", **{"mesh.plane_cells": 8})
+    device = device_for(plate)
+    chosen, _ = decide("auto", device, plate, run_time=10.0, dim=3)
+    assert chosen is not None and chosen.mesh.plane_cells == 4
+    assert predicted_fraction(device, plate, chosen, 10.0, 3) <= AUTO_LIMIT
 
 
 def test_target_error_refines_until_met(shared_tmp):
