@@ -24,8 +24,8 @@ from fsi.scene import CONTINUABLE, SceneError
 
 QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "flow_rate", "displacement_A_x",
               "displacement_A_y")
-# Units a column may name, and their SI one.
-SI = {"m": "m", "Pa": "Pa", "m^2/s": "m^2/s", "Pa_s": "Pa s", "kg/m^3": "kg/m^3"}
+# Units a column may name: SI ones, and others with the SI unit to give instead.
+SI = ("m", "Pa", "m^2/s", "m^3/s", "Pa_s", "kg/m^3")
 NOT_SI = {"um": "m", "µm": "m", "mm": "m", "nm": "m", "cm": "m", "kPa": "Pa", "MPa": "Pa",
           "mbar": "Pa", "bar": "Pa", "psi": "Pa", "mPa_s": "Pa s"}
 

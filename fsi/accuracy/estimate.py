@@ -197,12 +197,10 @@ def estimate(scene: Scene, rows: list[dict], comm: MPI.Comm, run_time: float, di
         return {"status": "failed", "why": f"the coarse mesh's solve failed: {err}"}
     order = device.convergence_order(scene)
     sizes = natural_sizes(scene, device, dim)
-    paired = list(zip(rows[-len(got):], got))
-    for fine, c in paired:
-        est = richardson(fine, c, order, sizes)
-        fine.update({f"error_{q}": e for q, e in est["relative"].items()})
+    for fine, c in zip(rows[-len(got):], got):  # the last row's is the summary's
+        last = richardson(fine, c, order, sizes)
+        fine.update({f"error_{q}": e for q, e in last["relative"].items()})
     elapsed = time.perf_counter() - t0
-    last = richardson(*paired[-1], order, sizes)
     return {"status": "done", "method": "richardson", "order": order,
             "coarse_from": "the previous refinement level" if previous else "a coarse solve",
             "coarse_mesh": {k: coarse.get(k) for k in

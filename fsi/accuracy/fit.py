@@ -15,19 +15,17 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import ufl
-from dolfinx import fem
 from mpi4py import MPI
 
 from fsi.accuracy.data import Data, check_against
 from fsi.accuracy.estimate import coarser
-from fsi.accuracy.sensitivity import SENSITIVE_KEYS, model_derivatives, model_values, tangent
+from fsi.accuracy.sensitivity import SENSITIVE_KEYS, model_derivatives, model_values, tangents
 from fsi.devices import device_for
+from fsi.fem.inflow import inlet_area
 from fsi.report.observables import membrane_profile
 from fsi.scene import Scene, SceneError, apply_overrides
 from fsi.solve import ParameterSystem, build, solve_scene
 from fsi.solve.continuation import ContinuationError, StepControl, natural
-from geometry import Marker
 
 log = logging.getLogger(__name__)
 
@@ -116,10 +114,9 @@ class Model:
             xs = self.data.x if x is None else None
             m.append(model_values(disc, self.data.quantity, xs))
             columns = []
-            for j, key in enumerate(self.keys):
-                du = tangent(self.solver, key, self.values[j])
-                columns.append(model_derivatives(disc, self.data.quantity, du, xs, key,
-                                                 self.values[j]))
+            pairs = list(zip(self.keys, self.values))
+            for (key, value), du in zip(pairs, tangents(self.solver, pairs)):
+                columns.append(model_derivatives(disc, self.data.quantity, du, xs, key, value))
                 du.destroy()
             J.append(np.column_stack(columns))
         return np.concatenate(m), np.vstack(J)
@@ -175,15 +172,12 @@ def inflow_per_velocity(solver) -> float:
     """The flow rate per unit mean inlet velocity (m^2 per unit width in 2D, m^2 in 3D): the
     inlet's area, which the discrete inflow carries exactly (fsi.fem.inflow)."""
     disc = solver.disc
-    msh = disc.mesh.mesh
-    ds = ufl.Measure("ds", domain=msh, subdomain_data=disc.mesh.facet_tags)
-    area = msh.comm.allreduce(fem.assemble_scalar(fem.form(
-        fem.Constant(msh, 1.0) * ds(Marker.INLET))), op=MPI.SUM)
-    if disc.parts.get("velocity") is None or area == 0.0:
+    if disc.parts.get("velocity") is None:
         raise SceneError(f"a flow rate's data need a device with an inflow, not the "
                          f"{solver.scene.geometry.device} device without one")
     mirror = 2.0 if disc.domain.half_width else 1.0
-    return area * mirror * disc.scales.length ** (msh.geometry.dim - 1)
+    dim = disc.mesh.mesh.geometry.dim
+    return inlet_area(disc.mesh) * mirror * disc.scales.length ** (dim - 1)
 
 
 def fit(scene: Scene, data: Data, keys: list[str], comm: MPI.Comm = MPI.COMM_WORLD) -> dict:

@@ -50,33 +50,42 @@ def residual_derivative(disc, key: str, value: float) -> tuple[ufl.Form, list]:
 
 def tangent(solver, key: str, value: float) -> PETSc.Vec:
     """du/d(key) (scaled state per SI unit of the key) at the solver's converged state."""
+    return tangents(solver, [(key, value)])[0]
+
+
+def tangents(solver, keys_values) -> list[PETSc.Vec]:
+    """du/d(key) for each (key, value), with one Jacobian assembled for all of them."""
     disc, problem = solver.disc, solver.problem
-    name = f"dF_{key}"
-    if name not in disc.compiled:
-        form, factors = residual_derivative(disc, key, value)
-        # None where the residual does not depend on the key (a fluid's density with no flow)
-        disc.compiled[name] = (fem.form(form) if form.integrals() else None, factors)
-    form, factors = disc.compiled[name]
-    if form is None:  # the solution does not move with the key
-        zero = problem.x.duplicate()
-        zero.set(0.0)
-        return zero
-    for f, (_, dc) in zip(factors, disc.coefficients.derivatives(key, value)):
-        f.value = dc
-    rhs = fem_petsc.assemble_vector(form)
-    rhs.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-    rhs.scale(-1.0)
-    fem_petsc.set_bc(rhs, disc.bcs, alpha=0.0)  # Dirichlet values do not move with the key
-    A = problem.assemble_jacobian()
-    ksp = problem.snes.getKSP()
-    ksp.setOperators(A)
-    du = rhs.duplicate()
-    ksp.solve(rhs, du)
-    rhs.destroy()
-    if ksp.getConvergedReason() < 0:
-        raise RuntimeError(f"the tangent's linear solve failed (KSP reason "
-                           f"{ksp.getConvergedReason()})")
-    return du
+    ksp, out = None, []
+    for key, value in keys_values:
+        name = f"dF_{key}"
+        if name not in disc.compiled:
+            form, factors = residual_derivative(disc, key, value)
+            # None where the residual does not depend on the key (no flow: the density)
+            disc.compiled[name] = (fem.form(form) if form.integrals() else None, factors)
+        form, factors = disc.compiled[name]
+        if form is None:  # the solution does not move with the key
+            zero = problem.x.duplicate()
+            zero.set(0.0)
+            out.append(zero)
+            continue
+        for f, (_, dc) in zip(factors, disc.coefficients.derivatives(key, value)):
+            f.value = dc
+        rhs = fem_petsc.assemble_vector(form)
+        rhs.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        rhs.scale(-1.0)
+        fem_petsc.set_bc(rhs, disc.bcs, alpha=0.0)  # Dirichlet values do not move with it
+        if ksp is None:
+            ksp = problem.snes.getKSP()
+            ksp.setOperators(problem.assemble_jacobian())
+        du = rhs.duplicate()
+        ksp.solve(rhs, du)
+        rhs.destroy()
+        if ksp.getConvergedReason() < 0:
+            raise RuntimeError(f"the tangent's linear solve failed (KSP reason "
+                               f"{ksp.getConvergedReason()})")
+        out.append(du)
+    return out
 
 
 class State:

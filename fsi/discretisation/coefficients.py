@@ -21,6 +21,11 @@ def shear_modulus(E: float, nu: float) -> float:
     return E / (2.0 * (1.0 + nu))
 
 
+# Keys that also set boundary values (the inflow profile, the membrane's end tension): the
+# derivatives of their constants alone are not the solution's sensitivity.
+BOUNDARY_KEYS = ("fluid.inlet_velocity", "wall.tension")
+
+
 class Coefficients:
     def __init__(self, mesh, scene: Scene, scales: Scales, duct: float = 1.0):
         self.scales = scales
@@ -38,41 +43,40 @@ class Coefficients:
         self.compliance = c() if self.nu < 0.5 else None
         self.lam = c()  # Lame's first parameter (scaled; Saint Venant-Kirchhoff)
         self._listeners: list[Callable[[], None]] = []
-        for key in ("fluid.viscosity", "fluid.density", "wall.youngs_modulus",
-                    "load.external_pressure", "load.underside_pressure",
-                    "fluid.inlet_velocity", "fluid.inlet_pressure", "load.gravity",
-                    "wall.density", "wall.tension"):
+        for key in [*self._linear(), "wall.youngs_modulus"]:
             self.set(key, scene.get(key))
 
     def on_change(self, listener: Callable[[], None]) -> None:
         """Call listener (e.g. re-interpolate the inlet profile) after every change."""
         self._listeners.append(listener)
 
+    def _linear(self) -> dict:
+        """key -> (its constant, scaled units per SI unit) for the keys whose constant is the
+        value times a factor: what set() writes and derivatives() differentiates."""
+        s = self.scales
+        return {
+            "fluid.viscosity": (self.eta, s.velocity / (s.length * s.stress)),
+            "fluid.density": (self.rho, s.velocity**2 / s.stress),
+            "load.external_pressure": (self.pe, 1.0 / s.stress),
+            "load.underside_pressure": (self.p_under, 1.0 / s.stress),
+            "load.gravity": (self.gravity, s.length / s.stress),
+            "wall.density": (self.rho_s, 1.0),
+            "wall.tension": (self.tension, 1.0 / (s.stress * s.length)),
+            "fluid.inlet_velocity": (self.U0, 1.0 / s.velocity),
+            "fluid.inlet_pressure": (self.p_in, 1.0 / s.stress),
+        }
+
     def set(self, key: str, value: float) -> None:
         s = self.scales
-        if key == "fluid.viscosity":
-            self.eta.value = value * s.velocity / (s.length * s.stress)
-        elif key == "fluid.density":
-            self.rho.value = value * s.velocity**2 / s.stress
+        linear = self._linear()
+        if key in linear:
+            constant, factor = linear[key]
+            constant.value = value * factor
         elif key == "wall.youngs_modulus":
             self.G.value = shear_modulus(value, self.nu) / s.stress
             if self.compliance is not None:
                 self.compliance.value = 3.0 * (1.0 - 2.0 * self.nu) / value * s.stress
                 self.lam.value = value * self.nu / ((1 + self.nu) * (1 - 2 * self.nu)) / s.stress
-        elif key == "load.external_pressure":
-            self.pe.value = value / s.stress
-        elif key == "load.underside_pressure":
-            self.p_under.value = value / s.stress
-        elif key == "load.gravity":
-            self.gravity.value = value * s.length / s.stress
-        elif key == "wall.density":
-            self.rho_s.value = value
-        elif key == "wall.tension":
-            self.tension.value = value / (s.stress * s.length)
-        elif key == "fluid.inlet_velocity":
-            self.U0.value = value / s.velocity
-        elif key == "fluid.inlet_pressure":
-            self.p_in.value = value / s.stress
         elif key == "ramp":
             self.ramp.value = value
         else:
@@ -83,30 +87,17 @@ class Coefficients:
     def derivatives(self, key: str, value: float) -> list:
         """[(constant, d constant / d key)] at `value`, for every scaled constant that
         set(key, value) changes: the right-hand side of the exact tangent (sensitivity) of a
-        solution to the key. KeyError for a key that moves more than constants (the inlet
-        velocity also sets the inflow's boundary values)."""
-        s = self.scales
-        if key == "fluid.viscosity":
-            return [(self.eta, s.velocity / (s.length * s.stress))]
-        if key == "fluid.density":
-            return [(self.rho, s.velocity**2 / s.stress)]
+        solution to the key. KeyError for a key that moves more than constants
+        (BOUNDARY_KEYS)."""
         if key == "wall.youngs_modulus":
-            out = [(self.G, shear_modulus(1.0, self.nu) / s.stress)]
+            s, nu = self.scales, self.nu
+            out = [(self.G, shear_modulus(1.0, nu) / s.stress)]
             if self.compliance is not None:
-                nu = self.nu
                 out += [(self.compliance, -3.0 * (1.0 - 2.0 * nu) / value**2 * s.stress),
                         (self.lam, nu / ((1 + nu) * (1 - 2 * nu)) / s.stress)]
             return out
-        if key == "load.external_pressure":
-            return [(self.pe, 1.0 / s.stress)]
-        if key == "load.underside_pressure":
-            return [(self.p_under, 1.0 / s.stress)]
-        if key == "fluid.inlet_pressure":
-            return [(self.p_in, 1.0 / s.stress)]
-        if key == "load.gravity":
-            return [(self.gravity, s.length / s.stress)]
-        if key == "wall.density":
-            return [(self.rho_s, 1.0)]
+        if key not in BOUNDARY_KEYS and key in self._linear():
+            return [self._linear()[key]]
         raise KeyError(key)
 
     # Loads as they act (ramped).

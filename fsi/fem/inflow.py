@@ -59,11 +59,19 @@ def _discrete_mean(g: fem.Function, shape, result: MeshResult) -> float:
     coarse mesh (exactly 1 for plane Poiseuille flow, which P2 holds exactly)."""
     dim = g.function_space.mesh.geometry.dim
     g.interpolate(lambda x: np.vstack([shape(x)] + [0.0 * x[0]] * (dim - 1)))
+    return _inlet_integral(g[0], result) / inlet_area(result)
+
+
+def _inlet_integral(f, result: MeshResult) -> float:
     ds = ufl.Measure("ds", domain=result.mesh, subdomain_data=result.facet_tags)
-    comm = result.mesh.comm
-    flux, area = (comm.allreduce(fem.assemble_scalar(fem.form(f * ds(Marker.INLET))),
-                                 op=MPI.SUM) for f in (g[0], fem.Constant(result.mesh, 1.0)))
-    return flux / area
+    return result.mesh.comm.allreduce(fem.assemble_scalar(fem.form(f * ds(Marker.INLET))),
+                                      op=MPI.SUM)
+
+
+def inlet_area(result: MeshResult) -> float:
+    """The INLET facets' area (length in 2D), in the mesh's units: what the discrete inflow
+    carries per unit mean velocity."""
+    return _inlet_integral(fem.Constant(result.mesh, 1.0), result)
 
 
 def _fully_developed(result: MeshResult, dim: int, mirror: bool):
