@@ -1,6 +1,7 @@
 """The `fsi` command line: `fsi run SCENE.toml [--set key=value ...] [--out DIR]`,
 `fsi plot DIR`, `fsi scene-keys`, `fsi indent CURVE.csv`, `fsi mesh SCENE.toml --out FILE.msh`,
-`fsi fit SCENE.toml --data FILE.csv --parameter KEY [--parameter KEY2] [--out DIR]`.
+`fsi fit SCENE.toml --data FILE.csv --parameter KEY [--parameter KEY2] [--out DIR]`,
+`fsi estimate SCENE.toml [--set key=value ...] [--out FILE.json]`.
 
 Bad input ends with one line naming the key and value, exit code 2; a solve that fails says
 why, keeps what it computed, and exits with 1."""
@@ -78,6 +79,16 @@ def _parser() -> argparse.ArgumentParser:
     fi.add_argument("--out", type=Path, default=None,
                     help="output folder (default: results/<scene name>_fit)")
     fi.add_argument("--quiet", action="store_true", help="only warnings and errors")
+    es = sub.add_parser("estimate", help="the reduced model's answer (lubrication flow and "
+                        "the wall's cross-sections) in milliseconds, beside the closed-form "
+                        "theory; 3D channel devices")
+    es.add_argument("scene", type=Path, help="scene file (TOML)")
+    es.add_argument("--set", dest="overrides", action="append", default=[],
+                    metavar="KEY=VALUE", help="override a scene key (repeatable)")
+    es.add_argument("--wall", choices=("auto", "plate", "strip"), default="auto",
+                    help="the cross-section's model: the Kirchhoff plate, the 2D elastic "
+                    "strip, or auto (the plate for a roof, the strip for a block)")
+    es.add_argument("--out", type=Path, default=None, help="also write the answer as JSON")
     pl = sub.add_parser("plot", help="redraw a results folder's pictures without solving")
     pl.add_argument("folder", type=Path, help="a folder written by `fsi run` or `fsi fit`")
     return p
@@ -114,6 +125,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.command == "fit":
         return _fit(args)
+    if args.command == "estimate":
+        return _estimate(args)
     if args.command == "plot":
         if not any((args.folder / f).exists() for f in ("summary.json", "fit.json")):
             print(f"fsi: error: '{args.folder}' is not a results folder (no summary.json "
@@ -195,6 +208,32 @@ def _fit(args) -> int:
             print(f"{key} = {p['value']:.6g} (95 % interval {lo:.6g} to {hi:.6g}){mesh}")
         print(f"residual rms {result['residual_rms']:.3g} on {result['points']} points, "
               f"{result['iterations']} iterations, {result['time_s']:.1f} s. Written to {out}")
+    return 0
+
+
+def _estimate(args) -> int:
+    import json
+
+    from fsi.reduced import model
+
+    try:
+        scene = scenes.load(args.scene, args.overrides)
+        if not model.applies(scene):
+            raise scenes.SceneError(
+                f"scene key 'geometry.device' = {scene.geometry.device!r}: the reduced model "
+                f"is for {' and '.join(model.devices())} scenes with a flow")
+        from fsi.devices import device_for
+
+        device_for(scene, solving=False)  # the device's own rules
+        result = model.estimate(scene, args.wall)
+    except scenes.SceneError as err:
+        print(f"fsi: error: {err}", file=sys.stderr)
+        return 2
+    if MPI.COMM_WORLD.rank == 0:
+        print(model.table(result))
+        if args.out:
+            args.out.write_text(json.dumps(result, indent=2) + "\n")
+            print(f"written to {args.out}")
     return 0
 
 

@@ -12,11 +12,14 @@ import logging
 import time
 from pathlib import Path
 
+import numpy as np
 from mpi4py import MPI
 
 from fsi.accuracy import target
 from fsi.accuracy.estimate import describe, estimate
 from fsi.devices import device_for
+from fsi.reduced.model import summary_block as reduced_model
+from fsi.report import lines
 from fsi.report.observables import headline, membrane_profile, observables
 from fsi.report.output import Results, scene_toml
 from fsi.report.plots import plot_results
@@ -93,6 +96,7 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
     if rebuild and rows:
         values = values[1:]  # a rebuilt value is solved from rest: no restart point needed
     solvers = [build(at_sweep_value(scene, values[0]) if rebuild and values else scene, comm)]
+    reduced = reduced_model(scene)
     totals = {"iterations": 0, "build": solvers[0].build_time, "assembly": 0.0, "solve": 0.0,
               "output": 0.0}
 
@@ -123,6 +127,7 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
             "mpi_ranks": comm.size,
             "sweep_parameter": sw.parameter or None,
             "sweep": rows if sw.parameter else None,
+            **({"reduced_model": reduced} if reduced is not None else {}),
             **extra,
         }
 
@@ -137,6 +142,8 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         suffix = f"_{k:03d}" if sw.parameter else ""
         if len(X):
             results.write_profile(f"profile{suffix}.csv", X, d)
+        if lines.applies(disc):  # 3D channels: the latest value's lines
+            write_lines(results, disc, at_sweep_value(scene, value) if sw.parameter else scene)
         if write_fields:
             results.write_fields(f"fields{suffix}.bp", disc)
         if sw.parameter:
@@ -199,6 +206,25 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
                     estimate_time_s=time.perf_counter() - t0)
     results.write_json("summary.json", final)
     return final, solvers[-1], rows
+
+
+def write_lines(results: Results, disc, scene: Scene) -> None:
+    """profile_spanwise.csv and pressure_along.csv (with the reduced model's pressure at the
+    same value beside the solve's, where it applies)."""
+    rows = ["x_m,y_m,deflection_m"]
+    for x, y, d in lines.spanwise_profiles(disc):
+        rows += [f"{x:.10e},{a:.10e},{b:.10e}" for a, b in zip(y, d)]
+    results.write_text("profile_spanwise.csv", "\n".join(rows) + "\n")
+    x, p = lines.pressure_along(disc)
+    reduced = reduced_model(scene) if not scene.sweep.parameter else None
+    if reduced is not None and reduced.get("status") == "ok":
+        along = reduced["along"]
+        q = np.interp(x, along["x"], along["pressure"])
+        rows = ["x_m,pressure_Pa,reduced_pressure_Pa"] + [
+            f"{a:.10e},{b:.10e},{c:.10e}" for a, b, c in zip(x, p, q)]
+    else:
+        rows = ["x_m,pressure_Pa"] + [f"{a:.10e},{b:.10e}" for a, b in zip(x, p)]
+    results.write_text("pressure_along.csv", "\n".join(rows) + "\n")
 
 
 def completed_rows(scene: Scene, out_dir: Path) -> list[dict]:

@@ -19,7 +19,7 @@ from mpi4py import MPI
 import gmsh
 
 from geometry.channel2d import ChannelDims, Marker
-from geometry.meshing import MeshResult, gmsh_session, to_dolfinx
+from geometry.meshing import MeshResult, add_groups, gmsh_session, to_dolfinx
 
 
 def build_channel_3d(dims: ChannelDims, W: float, h_membrane: float, h_far: float,
@@ -81,10 +81,8 @@ def build_channel_3d(dims: ChannelDims, W: float, h_membrane: float, h_far: floa
             if half:
                 groups.append((Marker.SYMMETRY, inside(x0, 0, 0, x1, 0, H + t, 2),
                                "symmetry"))
-            model.addPhysicalGroup(3, fluid, Marker.FLUID, "fluid")
-            model.addPhysicalGroup(3, solid, Marker.SOLID, "solid")
-            for tag, surfaces, name in groups:
-                model.addPhysicalGroup(2, surfaces, tag, name)
+            add_groups(model, 3, [(Marker.FLUID, fluid, "fluid"), (Marker.SOLID, solid, "solid")],
+                       groups)
             gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
             model.mesh.generate(3)
         return to_dolfinx(model, comm, gdim=3)

@@ -49,6 +49,14 @@ def generate_uniform(model: gmsh.model, dim: int, h: float) -> None:
     gmsh.option.setNumber("Mesh.MeshSizeMax", 1e22)
 
 
+def add_groups(model: gmsh.model, dim: int, cells: list[tuple], facets: list[tuple]) -> None:
+    """Physical groups (tag, entities, name) of cells (of dimension dim) and of facets."""
+    for tag, entities, name in cells:
+        model.addPhysicalGroup(dim, entities, tag, name)
+    for tag, entities, name in facets:
+        model.addPhysicalGroup(dim - 1, entities, tag, name)
+
+
 _export: list = []  # where `exporting` asked the next meshes to be written (rank 0)
 
 

@@ -36,7 +36,7 @@ QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "flow_rate", "drag",
 # most this fraction of the run's own build and solve.
 AUTO_LIMIT = 0.3
 # The integer cell counts that set a device's cell sizes (every device reads membrane_cells).
-CELL_COUNTS = ("membrane_cells", "fluid_cells", "plane_cells")
+CELL_COUNTS = ("membrane_cells", "fluid_cells", "plane_cells", "length_cells")
 
 
 def estimated_keys(row: dict) -> list[str]:

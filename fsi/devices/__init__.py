@@ -10,6 +10,7 @@ from fsi.devices import (
     fits,
     membrane_3d,
     mesh_file,
+    shallow_channel,
     turek_hron,
 )
 from fsi.devices.base import Device, Domain
@@ -17,7 +18,8 @@ from fsi.scene import Scene, SceneError
 
 DEVICES: dict[str, Device] = {
     module.DEVICE.name: module.DEVICE
-    for module in (channel, couette, membrane_3d, turek_hron, mesh_file, channel_3d)
+    for module in (channel, couette, membrane_3d, turek_hron, mesh_file, channel_3d,
+                   shallow_channel)
 }
 
 

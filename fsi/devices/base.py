@@ -82,6 +82,11 @@ class Device:
     order: float | Callable[[Scene], float] = 1.0
     coarsens: bool = True  # its mesh can be made with every cell twice as large
     pressure_inlet: bool = False  # takes fluid.inlet_pressure (a channel with an inlet)
+    # The reduced model's channel (fsi.reduced): its lengths from the inlet, each "rigid" (a
+    # rigid duct) or "roof" (the compliant wall, centred on x = 0), and what the model's
+    # cross-sections leave out of this device; None where the model does not apply.
+    sections: Optional[Callable[[Scene], list[tuple[float, str]]]] = None
+    reduced_caveat: str = ""
 
     def convergence_order(self, scene: Scene) -> float:
         return self.order(scene) if callable(self.order) else self.order

@@ -64,4 +64,8 @@ DEVICE = Device(
     # Not yet measured on a refinement series of this device: first order, the tetrahedral
     # membrane's, so that the estimate errs large.
     order=1.0,
+    sections=lambda scene: [(scene.geometry.Lu, "rigid"), (scene.geometry.L, "roof"),
+                            (scene.geometry.Ld, "rigid")],
+    reduced_caveat="the membrane is clamped at its ends too (x = +-L/2): the model's "
+                   "sections bend across the width only",
 )

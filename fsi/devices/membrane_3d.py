@@ -3,16 +3,13 @@ top, no fluid."""
 
 from __future__ import annotations
 
-import math
-
 from mpi4py import MPI
 
 from fsi.devices.base import Device, Domain, scaled_dims, size_factor
-from fsi.devices.sizes import TETS_PER_PRISM, Cells, triangles
+from fsi.devices.sizes import TETS_PER_PRISM, Cells, graded_cells, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
 from geometry import Marker, build_membrane_3d, build_membrane_3d_hex
-from geometry.meshing import GRADING_RATIO
 
 # The longer side's cells are at most this many times h (its middle varies slowly).
 LONG_ASPECT = 4.0
@@ -34,18 +31,6 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     return Domain(DEVICE, dims, mesh)
 
 
-def _graded_cells(length: float, h: float, h_edge: float,
-                  ratio: float = GRADING_RATIO) -> float:
-    """Cells along a side of build_membrane_3d_hex's plan: from h_edge at both ends growing
-    by `ratio` a cell (a geometric series, 1/(ratio - 1) (h - h_edge) long) to h between.
-    Counted in closed form, not by graded_fractions, which would list every cell of a size
-    about to be refused."""
-    half = length / 2
-    graded = min(half, (h - h_edge) / (ratio - 1.0)) if h > h_edge else 0.0
-    n = math.log(1.0 + (ratio - 1.0) * graded / h_edge) / math.log(ratio)
-    return 2 * (n + max(half - graded, 0.0) / h)
-
-
 def cells(scene: Scene) -> Cells:
     """The plate's cells: its plan's (uniform triangles, or hexahedra graded toward the
     clamped edges, the longer side's cells up to LONG_ASPECT times longer) times the layers
@@ -56,8 +41,8 @@ def cells(scene: Scene) -> Cells:
     layers = m.membrane_cells * 2**m.refinement
     if m.cell_type == "hexahedron":
         short, long_ = min(L, W), max(L, W)
-        plan = (_graded_cells(short, h, h / m.edge_factor)
-                * _graded_cells(long_, h * min(LONG_ASPECT, long_ / short), h / m.edge_factor)
+        plan = (graded_cells(short, h, h / m.edge_factor)
+                * graded_cells(long_, h * min(LONG_ASPECT, long_ / short), h / m.edge_factor)
                 * 4**m.refinement)
         return Cells(fluid=0.0, solid=plan * layers, kind="hexahedron",
                      smallest=min(h / m.edge_factor / 2**m.refinement, t / layers) / max(L, W))

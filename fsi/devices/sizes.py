@@ -8,6 +8,7 @@ import math
 from dataclasses import dataclass
 
 from fsi.scene.physics import Scales
+from geometry.meshing import GRADING_RATIO
 
 # Triangles per unit area of size-h cells (equilateral triangles of side h: area sqrt(3)/4 h^2).
 TRIANGLES = 4.0 / math.sqrt(3.0)
@@ -54,3 +55,15 @@ def graded(length: float, turning: float, reach: float, a: float, b: float) -> t
         (math.log(q) + 1.0 / q - 1.0) / (q - 1.0) ** 2
     cells = TRIANGLES * (length * reach / (a * b) + turning * reach**2 / a**2 * F)
     return cells, length * reach + turning * reach**2 / 2.0
+
+
+def graded_cells(length: float, h: float, h_edge: float,
+                 ratio: float = GRADING_RATIO) -> float:
+    """Cells along a side graded by geometry.meshing.graded_fractions: from h_edge at both
+    ends growing by `ratio` a cell (a geometric series, 1/(ratio - 1) (h - h_edge) long) to h
+    between. Counted in closed form, not by graded_fractions, which would list every cell of
+    a size about to be refused."""
+    half = length / 2
+    graded_len = min(half, (h - h_edge) / (ratio - 1.0)) if h > h_edge else 0.0
+    n = math.log(1.0 + (ratio - 1.0) * graded_len / h_edge) / math.log(ratio)
+    return 2 * (n + max(half - graded_len, 0.0) / h)

@@ -74,7 +74,7 @@ def plot_results(folder: Path) -> list[Path]:
         folder / "scene.toml").exists() else {}
     key = scene.get("sweep", {}).get("parameter", "")
     rows = read_rows(folder / "sweep.csv") if (folder / "sweep.csv").exists() else []
-    names = sorted(folder.glob("profile_*.csv")) or sorted(folder.glob("profile.csv"))
+    names = sorted(folder.glob("profile_[0-9]*.csv")) or sorted(folder.glob("profile.csv"))
     curves = []
     for k, path in enumerate(names):
         X, d = read_profile(path)
@@ -83,7 +83,11 @@ def plot_results(folder: Path) -> list[Path]:
     if curves and len(curves[-1][1]):
         written += _profiles(folder, curves, key)
     if len(rows) > 1:
-        written.append(_sweep(folder, rows, key))
+        written.append(_sweep(folder, rows, key, _reduced_sweep(folder)))
+    if (folder / "profile_spanwise.csv").exists():
+        written.append(_spanwise(folder))
+    if (folder / "pressure_along.csv").exists():
+        written.append(_along(folder))
     if (folder / "fit.json").exists():
         written.append(plot_fit(folder))
     return written
@@ -150,15 +154,69 @@ def _profiles(folder: Path, curves, key: str) -> list[Path]:
     return written
 
 
-def _sweep(folder: Path, rows: list[dict], key: str) -> Path:
-    """Two quantities against the swept value: the deflection and the pressure drop, or for
-    a body in the flow (no membrane), its drag and lift."""
-    shown = ([("max_deflection", "max deflection [µm]", 1e6)] if "max_deflection" in rows[0]
+def _reduced_sweep(folder: Path) -> list[dict]:
+    """The reduced model's rows of a sweep (summary.json), if it has them."""
+    import json
+
+    path = folder / "summary.json"
+    if not path.exists():
+        return []
+    block = json.loads(path.read_text()).get("reduced_model") or {}
+    return [r for r in block.get("sweep") or [] if r.get("status") == "ok"]
+
+
+def _sweep(folder: Path, rows: list[dict], key: str, reduced: list[dict] = ()) -> Path:
+    """Two quantities against the swept value: the deflection (a roof the flow bulges out:
+    that bulge) and the pressure drop, or for a body in the flow (no membrane), its drag and
+    lift; the reduced model's beside them where summary.json has it."""
+    bulged = (rows[0].get("max_outward_deflection") is not None
+              and all(r.get("max_deflection", 0.0) == 0.0 for r in rows)
+              and any(r["max_outward_deflection"] > 0.0 for r in rows))
+    shown = ([("max_outward_deflection", "roof bulge out of the channel [µm]", 1e6)] if bulged
+             else [("max_deflection", "max deflection [µm]", 1e6)] if "max_deflection" in rows[0]
              else [("drag", "drag [N/m]", 1.0), ("lift", "lift [N/m]", 1.0)])
     shown = (shown + [("pressure_drop", "pressure drop [Pa]", 1.0)])[:2]
     v = np.array([r["value"] for r in rows])
-    colour = raster.viridis(1)[0]
-    panels = [raster.Panel(key, text, [raster.Series(v, np.array([r[c] * scale for r in rows]),
-                                                     colour, markers=True)])
-              for c, text, scale in shown]
+    colours = raster.viridis(2)
+    panels = []
+    for c, text, scale in shown:
+        series = [raster.Series(v, np.array([r[c] * scale for r in rows]), colours[0],
+                                "3D solve" if reduced else "", markers=True)]
+        if reduced and all(c in r for r in reduced):
+            series.append(raster.Series(np.array([r["value"] for r in reduced]),
+                                        np.array([r[c] * scale for r in reduced]), colours[1],
+                                        "reduced model"))
+        panels.append(raster.Panel(key, text, series))
     return raster.draw(panels, folder / "sweep.png", width=1200, height=510)
+
+
+def _spanwise(folder: Path) -> Path:
+    """profile_spanwise.png: the roof's deflection across the width at each station."""
+    rows = read_rows(folder / "profile_spanwise.csv")
+    x = np.array([r["x_m"] for r in rows])
+    stations = sorted(set(x.tolist()))
+    colours = raster.viridis(len(stations))
+    series = []
+    for xs, colour in zip(stations, colours):
+        at = [r for r in rows if r["x_m"] == xs]
+        series.append(raster.Series(np.array([r["y_m"] for r in at]) * 1e3,
+                                    np.array([r["deflection_m"] for r in at]) * 1e6, colour,
+                                    f"x = {xs * 1e3:.3g} mm"))
+    return raster.draw([raster.Panel("y [mm]", PROFILE_Y, series, invert_y=True,
+                                     title="roof across the width")],
+                       folder / "profile_spanwise.png")
+
+
+def _along(folder: Path) -> Path:
+    """pressure_along.png: the centre-line pressure against x (and the reduced model's)."""
+    rows = read_rows(folder / "pressure_along.csv")
+    x = np.array([r["x_m"] for r in rows]) * 1e3
+    colours = raster.viridis(2)
+    series = [raster.Series(x, np.array([r["pressure_Pa"] for r in rows]), colours[0],
+                            "3D solve")]
+    if "reduced_pressure_Pa" in rows[0]:
+        series.append(raster.Series(x, np.array([r["reduced_pressure_Pa"] for r in rows]),
+                                    colours[1], "reduced model"))
+    return raster.draw([raster.Panel("x [mm]", "pressure on the centre line [Pa]", series,
+                                     title="pressure along the channel")],
+                       folder / "pressure_along.png")

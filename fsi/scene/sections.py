@@ -31,6 +31,13 @@ class Geometry:
                      "devices only)", positive)
     Lu: float = param(14e-3, "m", "rigid channel length upstream of the membrane", positive)
     Ld: float = param(14e-3, "m", "rigid channel length downstream of the membrane", positive)
+    walls: str = param(
+        "roof", "-", "shallow-channel device: 'roof' (only the roof, thickness t, deforms; "
+        "clamped along the side walls and at both ends) or 'block' (roof and side walls one "
+        "PDMS body bonded to the glass floor under the side walls)", one_of("roof", "block"),
+    )
+    side: float = param(1e-3, "m", "shallow-channel device with walls = 'block': side-wall "
+                        "thickness", positive)
 
 
 @section
@@ -129,8 +136,12 @@ class Mesh:
         8.0, "-", "membrane-3d hexahedra: plane cell size / cell size at the clamped edges "
         "(cells grow by 1.25 a cell away from them)", positive,
     )
+    length_cells: int = param(
+        16, "-", "shallow-channel: cells along the channel's length in its middle (they shrink "
+        "by 1.25 a cell to the plane cell size at the clamped ends)", positive,
+    )
     half_width: bool = param(
-        True, "-", "channel-3d: mesh the half y >= 0 of the (mirror-symmetric) device, with "
+        True, "-", "channel-3d and shallow-channel: mesh the half y >= 0 of the (mirror-symmetric) device, with "
         "symmetry conditions on y = 0; false meshes the whole width",
     )
     refinement: int = param(0, "-", "halve every cell size this many times", non_negative)

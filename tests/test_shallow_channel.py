@@ -1,0 +1,183 @@
+"""The shallow PDMS channel (geometry.device = 'shallow-channel') and its reduced model: the
+model against the plate-lubrication closed form, the 2D strip against the plate, the coarse 3D
+solve against the model, pressure and flow control on the same state, bad keys."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from conftest import ROOT, env_for_subprocess
+from fsi import scene as scenes
+from fsi.reduced import model
+from fsi.reduced.lubrication import Segment, flow_controlled, pressure_controlled
+from fsi.reduced.walls import plate_section, strip_section
+from fsi.scene import SceneError
+from fsi.theory import shallow_channel as theory
+
+DEMO = ROOT / "demos" / "shallow_channel_3d.toml"
+E, NU, T, W, H, L, ETA = 1.5e6, 0.5, 25e-6, 1e-3, 20e-6, 20e-3, 1e-3
+
+
+def demo(**overrides) -> scenes.Scene:
+    return scenes.apply_overrides(scenes.load(DEMO), {"sweep.parameter": "",
+                                                      "sweep.values": [], **overrides})
+
+
+@pytest.mark.parametrize("dp", [0.5, 3.0, 6.0, 12.0])
+def test_reduced_model_is_the_closed_form(dp):
+    """Plate sections, no side-wall drag: the quartic Q(dp) of Christov et al. to 1e-6, both
+    ways round (up to a bulge of 0.6 H, where the cubic and quartic terms matter)."""
+    beta = theory.compliance(E, NU, T, W, H)
+    Q = theory.flow_rate(dp, W, H, ETA, L, beta)
+    segs = [Segment(L, plate_section(E, NU, T, W, H))]
+    assert flow_controlled(segs, Q, ETA, 0.0).pressure_drop == pytest.approx(dp, rel=1e-6)
+    assert pressure_controlled(segs, dp, ETA, 0.0).flow_rate == pytest.approx(Q, rel=1e-6)
+    assert theory.pressure_drop(Q, W, H, ETA, L, beta) == pytest.approx(dp, rel=1e-12)
+
+
+def test_reduced_model_pressure_falls_along_the_channel():
+    segs = [Segment(L, plate_section(E, NU, T, W, H))]
+    sol = flow_controlled(segs, 2e-13, ETA, 0.0)
+    assert sol.pressure[-1] == pytest.approx(0.0, abs=1e-12)
+    assert np.all(np.diff(sol.pressure) < 0)
+    # Where the roof bulges most, the gradient is least: the profile is concave down.
+    gradient = np.diff(sol.pressure) / np.diff(sol.x)
+    assert gradient[0] > gradient[-1]
+
+
+@pytest.mark.parametrize("nu", [0.5, 0.3])
+def test_strip_is_the_plate_for_a_thin_roof(nu):
+    """The 2D plane-strain strip of a thin roof (t/W = 0.01) bends as the clamped Kirchhoff
+    plate: its mean and peak bulge within 0.5 % (shear adds ~ 14 (t/W)^2 = 0.14 %)."""
+    t = 10e-6
+    plate = plate_section(E, nu, t, W, H)
+    strip = strip_section(E, nu, t, W, H, 1e-3, False)
+    mean = lambda s: (s.weights * s.bulge).sum() / s.weights.sum()  # noqa: E731
+    assert mean(strip) == pytest.approx(mean(plate), rel=5e-3)
+    assert strip.max_bulge == pytest.approx(plate.max_bulge, rel=5e-3)
+    assert strip.weights.sum() == pytest.approx(W, rel=1e-12)
+
+
+def test_block_walls_are_softer_than_a_clamped_roof():
+    """Side walls that deform with the roof let it bulge more; their own spreading (the
+    pressure pushes them out, the roof's bending pulls their tops in) conducts far less than
+    the roof's bulge: under 1 % of it."""
+    roof = strip_section(E, NU, T, W, H, 1e-3, False)
+    block = strip_section(E, NU, T, W, H, 1e-3, True)
+    assert block.max_bulge > 1.05 * roof.max_bulge
+    g = block.conductance(ETA)
+    assert abs(2 * block.widening * H**3) < 1e-2 * 3 * H**2 * (block.weights * block.bulge).sum()
+    assert g[1] > 0
+
+
+def test_reduced_model_summary_and_validity():
+    r = model.solve(demo())
+    assert r["status"] == "ok" and r["outside_validity"] == []
+    # Past the regime of the theory the model says so.
+    r = model.solve(demo(**{"geometry.L": 5e-3}))
+    assert any(w.startswith("W/L") for w in r["outside_validity"])
+    squeezed = model.solve(demo(**{"load.external_pressure": 1e3}))
+    assert squeezed["status"] == "collapsed" and "gap closes" in squeezed["why"]
+
+
+def test_reduced_sweep_is_fast():
+    """The demo's whole sweep: each value a few milliseconds (the benchmark times it)."""
+    r = model.estimate(scenes.load(DEMO))
+    assert len(r["sweep"]) == 8 and all(row["status"] == "ok" for row in r["sweep"])
+    dps = [row["pressure_drop"] for row in r["sweep"]]
+    assert np.all(np.diff(dps) > 0)
+    # The bulge makes the channel conduct more: dp grows less than linearly with Q.
+    assert dps[-1] / dps[0] < 8.0 * 0.95
+
+
+# A coarse 3D mesh: 8 cells across, 8 along the middle; small bulge (about 0.05 H).
+COARSE = {"mesh.plane_cells": 8, "mesh.length_cells": 8, "fluid.inlet_velocity": 2e-6,
+          "solver.error_estimate": "off"}
+
+
+@pytest.fixture(scope="module")
+def coarse_run(tmp_path_factory):
+    from fsi.run import run
+
+    out = tmp_path_factory.mktemp("shallow") if MPI.COMM_WORLD.rank == 0 else None
+    out = MPI.COMM_WORLD.bcast(out)
+    return run(demo(**COARSE), out, write_fields=False), out
+
+
+def test_coarse_3d_solve_against_the_reduced_model(coarse_run):
+    """At small bulge the 3D solve and the model (with the side walls' drag) describe the
+    same channel but for the clamped ends, which the model leaves out: within 1 %."""
+    summary, out = coarse_run
+    reduced = summary["reduced_model"]
+    assert summary["pressure_drop"] == pytest.approx(reduced["pressure_drop"], rel=1e-2)
+    assert summary["max_outward_deflection"] == pytest.approx(
+        reduced["max_outward_deflection"], rel=5e-2)
+    assert summary["flow_rate"] == pytest.approx(reduced["flow_rate"], rel=1e-6)
+
+
+def test_lines_are_written(coarse_run):
+    """profile_spanwise.csv and pressure_along.csv: sampled on every rank's cells, no gaps."""
+    from fsi.report.plots import read_rows
+
+    summary, out = coarse_run
+    span = read_rows(out / "profile_spanwise.csv")
+    along = read_rows(out / "pressure_along.csv")
+    assert len(span) == 5 * 41 and len(along) == 101
+    assert all(np.isfinite(r["deflection_m"]) for r in span)
+    # The clamped side wall holds the roof; its bulge (negative: out of the channel) peaks
+    # on the centre line, most at the upstream station.
+    first = [r for r in span if r["x_m"] == span[0]["x_m"]]
+    assert abs(first[-1]["deflection_m"]) < 1e-3 * abs(first[0]["deflection_m"])
+    assert -first[0]["deflection_m"] == pytest.approx(
+        max(-r["deflection_m"] for r in span), rel=1e-12)
+    p = np.array([r["pressure_Pa"] for r in along])
+    assert p[0] == pytest.approx(summary["pressure_drop"], rel=2e-2)
+    assert abs(p[-1]) < 1e-3 * p[0]
+    q = np.array([r["reduced_pressure_Pa"] for r in along])
+    assert np.max(np.abs(p - q)) < 2e-2 * p[0]
+
+
+def test_pressure_and_flow_control_agree(coarse_run, tmp_path_factory):
+    from fsi.run import run
+
+    flow, _ = coarse_run
+    out = tmp_path_factory.mktemp("shallow_p") if MPI.COMM_WORLD.rank == 0 else None
+    out = MPI.COMM_WORLD.bcast(out)
+    pressure = run(demo(**COARSE, **{"fluid.inlet_pressure": flow["pressure_drop"]}), out,
+                   write_fields=False)
+    assert pressure["flow_rate"] == pytest.approx(flow["flow_rate"], rel=1e-6)
+    assert pressure["max_outward_deflection"] == pytest.approx(
+        flow["max_outward_deflection"], rel=1e-6)
+    assert pressure["reduced_model"]["flow_rate"] == pytest.approx(
+        flow["reduced_model"]["flow_rate"], rel=1e-6)
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"geometry.walls": "lid"}, "'geometry.walls' = 'lid' must be one of"),
+    ({"geometry.side": 2e-3}, "'geometry.side' = 0.002 is only read with"),
+    ({"geometry.Lu": 1e-3}, "'geometry.Lu' = 0.001 is not used by the shallow-channel"),
+    ({"wall.model": "beam"}, "'wall.model' = 'beam' is not for"),
+    ({"mesh.length_cells": 0}, "'mesh.length_cells' = 0 must be"),
+])
+def test_bad_keys_are_refused(overrides, words):
+    from fsi.devices import device_for
+
+    with pytest.raises(SceneError, match=words):
+        device_for(demo(**overrides))
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="spawns its own process")
+def test_estimate_command():
+    cmd = [sys.executable, "-m", "fsi.cli", "estimate", str(DEMO)]
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env_for_subprocess(),
+                          cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    assert "reduced model (plate cross-sections" in done.stdout
+    assert len(done.stdout.splitlines()) == 2 + 8
+    bad = subprocess.run(cmd[:-1] + [str(ROOT / "demos" / "microchannel_2d.toml")],
+                         capture_output=True, text=True, env=env_for_subprocess(), cwd=ROOT)
+    assert bad.returncode == 2
+    assert bad.stderr.strip().count("\n") == 0 and "reduced model is for" in bad.stderr
