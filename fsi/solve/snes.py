@@ -31,6 +31,9 @@ DEFAULT_OPTIONS = {
     "mat_mumps_icntl_14": 100,  # workspace margin: ALE Jacobians fill in more than estimated
     "snes_stol": 0.0,
 }
+# Below this (relative to the state's size) a Dirichlet value's mismatch is round-off of the
+# Newton update x - (x - g), whose lifting would change the residual by less than that.
+LIFTING_ROUNDOFF = 1e-13
 # The default's keys that only a MUMPS factorisation uses (an iterative solve drops them).
 DIRECT_ONLY = ("pc_factor_mat_solver_type", "mat_mumps_icntl_14")
 
@@ -148,6 +151,7 @@ class NonlinearProblem:
         self.b = fem_petsc.create_vector(self.L)
         self.A = fem_petsc.create_matrix(self.a)
         self.x = self.b.duplicate()
+        self._bc_gap = None  # work vector of _lifting_needed
         self.min_jacobian = min_jacobian
         self.assembly_time = 0.0
         self.newton_time = 0.0  # inside SNES: assembly, linear solves, step checks
@@ -208,10 +212,25 @@ class NonlinearProblem:
         with b.localForm() as b_local:
             b_local.set(0.0)
         fem_petsc.assemble_vector(b, self.L)
-        fem_petsc.apply_lifting(b, [self.a], bcs=[self.bcs], x0=[x], alpha=-1.0)
+        if self._lifting_needed(x):
+            fem_petsc.apply_lifting(b, [self.a], bcs=[self.bcs], x0=[x], alpha=-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         fem_petsc.set_bc(b, self.bcs, x, -1.0)
         self.assembly_time += PETSc.Log.getTime() - t0
+
+    def _lifting_needed(self, x: PETSc.Vec) -> bool:
+        """Whether x misses a Dirichlet value (g - x != 0 on some condition's dof, beyond
+        round-off): only then does the lifting A (g - x) add anything. It costs a pass of the
+        Jacobian's kernel over every cell holding a condition's dof, which with the pinned
+        pressures is every cell; after the first Newton step of a solve x holds the values."""
+        if self._bc_gap is None:
+            self._bc_gap = x.duplicate()
+        gap = self._bc_gap
+        with gap.localForm() as local:
+            local.set(0.0)
+        fem_petsc.set_bc(gap, self.bcs, x, 1.0)  # g - x on the conditions' dofs, 0 elsewhere
+        scale = max(1.0, x.norm(PETSc.NormType.NORM_INFINITY))
+        return not gap.norm(PETSc.NormType.NORM_INFINITY) <= LIFTING_ROUNDOFF * scale
 
     def _J(self, snes, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
         t0 = PETSc.Log.getTime()
@@ -280,5 +299,6 @@ class NonlinearProblem:
 
     def destroy(self) -> None:
         self.options.remove()
-        for obj in (self.snes, self.A, self.b, self.x):
-            obj.destroy()
+        for obj in (self.snes, self.A, self.b, self.x, self._bc_gap):
+            if obj is not None:
+                obj.destroy()
