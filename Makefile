@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d scaling container clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow scaling container clean
 
 setup:
 	bash scripts/setup
@@ -61,6 +61,11 @@ channel-3d: setup
 
 # 3D solver scaling (not a test): iterations, time and memory against dofs, 1 and 2 ranks,
 # direct and iterative; regenerates its table in docs/performance.md. About 30 minutes.
+# Shallow PDMS channel: 3D FSI against the reduced model and the plate-lubrication theory
+# (mesh convergence, Δp–Q both ways, geometry variations); regenerates docs/shallow_channel.md.
+shallow: setup
+	$(ENV) python benchmarks/shallow_channel.py --out results/shallow --docs docs/shallow_channel.md
+
 scaling: setup
 	$(ENV) python benchmarks/scaling_3d.py --out results/scaling_3d --docs docs/performance.md
 

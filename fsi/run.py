@@ -209,12 +209,13 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
 
 
 def write_lines(results: Results, disc, scene: Scene) -> None:
-    """profile_spanwise.csv and pressure_along.csv (with the reduced model's pressure at the
-    same value beside the solve's, where it applies)."""
-    rows = ["x_m,y_m,deflection_m"]
-    for x, y, d in lines.spanwise_profiles(disc):
-        rows += [f"{x:.10e},{a:.10e},{b:.10e}" for a, b in zip(y, d)]
-    results.write_text("profile_spanwise.csv", "\n".join(rows) + "\n")
+    """profile_spanwise.csv (a deformable wall's) and pressure_along.csv (with the reduced
+    model's pressure at the same value beside the solve's, where it applies)."""
+    if lines.has_wall(disc):
+        rows = ["x_m,y_m,deflection_m"]
+        for x, y, d in lines.spanwise_profiles(disc):
+            rows += [f"{x:.10e},{a:.10e},{b:.10e}" for a, b in zip(y, d)]
+        results.write_text("profile_spanwise.csv", "\n".join(rows) + "\n")
     x, p = lines.pressure_along(disc)
     reduced = reduced_model(scene) if not scene.sweep.parameter else None
     if reduced is not None and reduced.get("status") == "ok":

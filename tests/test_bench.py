@@ -83,3 +83,25 @@ def test_error_estimate_and_fit_recovery_smoke(tmp_path):
     assert rec["trials"] == 2 and abs(rec["noise_free_error"]) < 1e-6
     text = docs.read_text()
     assert "\nold\n" not in text and "| paper scene" in text and "| 1% noise | 2 |" in text
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the benchmark runs whole scenes")
+def test_shallow_channel_smoke(tmp_path):
+    """The shallow-channel benchmark on its coarse mesh: every table, the JSON and the docs
+    block; the 3D solve, the reduced model and the theory side by side."""
+    bench = load_script(ROOT / "benchmarks" / "shallow_channel.py")
+    docs = tmp_path / "shallow_channel.md"
+    docs.write_text("# Shallow\n\n<!-- shallow:begin -->\nold\n<!-- shallow:end -->\n")
+    result = bench.main(out=str(tmp_path / "out"), docs=str(docs), coarse=True)
+    saved = json.loads((tmp_path / "out" / "shallow.json").read_text())
+    assert len(saved["sweeps"]["flow"]) == len(saved["sweeps"]["pressure"]) == 2
+    for row in saved["sweeps"]["flow"]:
+        assert row["dp_theory"] < row["dp_reduced"] < row["dp_rigid"]
+        assert abs(row["dp_3d"] / row["dp_reduced"] - 1) < 0.03
+    for row in saved["sweeps"]["pressure"]:
+        assert abs(row["Q_3d"] / row["Q_flow_controlled"] - 1) < 1e-4
+    assert 0.9 < result["local"]["centre_ratio"] < 1.1
+    assert result["gervais"]["predicted"] > 0 and result["gervais"]["fitted"] > 0
+    text = docs.read_text()
+    assert "old" not in text and "### Δp–Q, flow-controlled" in text
+    assert (tmp_path / "out" / "shallow.png").stat().st_size > 0

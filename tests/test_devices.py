@@ -18,6 +18,8 @@ COARSE = {
     "couette": ("couette_layer.toml", {"mesh.membrane_cells": 1}),
     "membrane-3d": ("membrane_3d.toml", {"mesh.plane_cells": 2, "mesh.membrane_cells": 1}),
     "turek-hron": ("turek_fsi1.toml", {"mesh.membrane_cells": 2, "mesh.fluid_cells": 4}),
+    "shallow-channel": ("shallow_channel_3d.toml", {"mesh.plane_cells": 4,
+                                                    "mesh.length_cells": 2}),
 }
 
 

@@ -18,8 +18,13 @@ ALONG_POINTS = 101
 
 
 def applies(disc: Discretisation) -> bool:
+    """A 3D channel with a flow (its roof's profiles need a deformable wall too)."""
     return (disc.mesh.mesh.geometry.dim == 3 and disc.parts.get("velocity") is not None
             and disc.domain.device.fluid and disc.domain.profile)
+
+
+def has_wall(disc: Discretisation) -> bool:
+    return disc.parts.get("displacement") is not None
 
 
 def sample(disc: Discretisation, part: str, points: np.ndarray) -> np.ndarray:

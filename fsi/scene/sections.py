@@ -25,10 +25,11 @@ class Geometry:
     )
     H: float = param(200e-6, "m", "channel height (the length scale; for a mesh file, its "
                      "characteristic height)", positive)
-    L: float = param(1e-3, "m", "membrane length", positive)
+    L: float = param(1e-3, "m", "membrane length (shallow-channel: the channel's, all of it "
+                     "under the compliant roof)", positive)
     t: float = param(60e-6, "m", "membrane thickness", positive)
-    W: float = param(3e-3, "m", "membrane (and channel) width (membrane-3d and channel-3d "
-                     "devices only)", positive)
+    W: float = param(3e-3, "m", "membrane (and channel) width (membrane-3d, channel-3d and "
+                     "shallow-channel devices only)", positive)
     Lu: float = param(14e-3, "m", "rigid channel length upstream of the membrane", positive)
     Ld: float = param(14e-3, "m", "rigid channel length downstream of the membrane", positive)
     walls: str = param(
@@ -49,7 +50,7 @@ class Fluid:
     inlet_pressure: float = param(
         0.0, "Pa", "pressure-controlled inlet: when > 0 the inlet holds this pressure (over "
         "the gauge-0 outlet) instead of the inflow velocity, and the flow rate is an output; "
-        "channel and channel-3d devices, the rigid channel then meshed whole", non_negative,
+        "channel, channel-3d and shallow-channel devices, the rigid channel then meshed whole", non_negative,
     )
     convection: str = param(
         "auto", "-", "'on', 'off' (Stokes) or 'auto' (off when Re = rho U0 H / eta < 1e-3)",
@@ -118,10 +119,12 @@ class Mesh:
         8.0, "-", "membrane cell size / cell size at the membrane corners", positive
     )
     fluid_cells: int = param(2, "-", "cells across the channel height far from the membrane "
-                             "(channel-3d: layers across the height, everywhere)", positive)
+                             "(channel-3d, shallow-channel: layers across the height, "
+                             "everywhere)", positive)
     plane_cells: int = param(16, "-", "membrane-3d and channel-3d: cells along the membrane's "
                              "shorter side, in its plane (membrane_cells is the number of "
-                             "layers through t); channel-3d's ends have cells twice as large",
+                             "layers through t); channel-3d's ends have cells twice as large; "
+                             "shallow-channel: cells across the channel's width W",
                              positive)
     # Measured on the clamped square plate (t/a = 0.02, nu = 0.495, small deflection):
     # tetrahedra converge at order 1 (-4.3 % at 16 plane cells, 21k dofs); graded hexahedra
@@ -133,11 +136,12 @@ class Mesh:
         "triangulation extruded through t)", one_of("hexahedron", "tetrahedron"),
     )
     edge_factor: float = param(
-        8.0, "-", "membrane-3d hexahedra: plane cell size / cell size at the clamped edges "
+        8.0, "-", "membrane-3d hexahedra and shallow-channel: plane cell size / cell size at "
+        "the clamped edges "
         "(cells grow by 1.25 a cell away from them)", positive,
     )
     length_cells: int = param(
-        16, "-", "shallow-channel: cells along the channel's length in its middle (they shrink "
+        8, "-", "shallow-channel: cells along the channel's length in its middle (they shrink "
         "by 1.25 a cell to the plane cell size at the clamped ends)", positive,
     )
     half_width: bool = param(
