@@ -165,6 +165,8 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         finally:
             totals["solve"] += time.perf_counter() - t0 - (totals["output"] - written)
 
+    if initial is None and not rebuild and not rows and (values or not sw.parameter):
+        initial = first_guess(at_sweep_value(scene, values[0]) if sw.parameter else scene)
     try:
         if not sw.parameter:
             timed(solvers[0], on_value, initial=initial)
@@ -177,7 +179,7 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
                     totals["build"] += solvers[-1].build_time
                 timed(solvers[-1], lambda _v, r, its, value=value: on_value(value, r, its))
         elif values:
-            timed(solvers[0], on_value, values, report_first=not rows)
+            timed(solvers[0], on_value, values, report_first=not rows, initial=initial)
     except ContinuationError as err:
         results.write_json("summary.json", summary(
             converged=False, reason=err.report.message, last_converged=err.last_value,
@@ -206,6 +208,18 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
                     estimate_time_s=time.perf_counter() - t0)
     results.write_json("summary.json", final)
     return final, solvers[-1], rows
+
+
+def first_guess(scene: Scene):
+    """The reduced model's state where it describes the scene (it applies, solves, and the
+    scene breaks none of its assumptions): Newton's start instead of rest, which saves about
+    one iteration of four on the shallow channel. None elsewhere."""
+    block = reduced_model(scene)
+    if block is None or block.get("status") != "ok" or block["outside_validity"]:
+        return None
+    from fsi.reduced.guess import filler
+
+    return filler(scene, block)
 
 
 def write_lines(results: Results, disc, scene: Scene) -> None:

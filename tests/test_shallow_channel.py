@@ -191,3 +191,23 @@ def test_estimate_command():
                          capture_output=True, text=True, env=env_for_subprocess(), cwd=ROOT)
     assert bad.returncode == 2
     assert bad.stderr.strip().count("\n") == 0 and "reduced model is for" in bad.stderr
+
+
+def test_reduced_model_first_guess_saves_newton_iterations():
+    """Newton from the reduced model's state reaches the state Newton from rest reaches (to
+    the solver's tolerance) in fewer iterations, by the same convergence test."""
+    from fsi.reduced.guess import filler
+    from fsi.report.observables import observables
+    from fsi.solve.solver import build, solve_scene
+
+    sc = demo(**{**COARSE, "fluid.inlet_velocity": 1.2e-5})
+    solver = build(sc)
+    results = {}
+    for name, initial in (("rest", None), ("guess", filler(sc, model.solve(sc)))):
+        its = []
+        solve_scene(solver, lambda v, r, k: its.append(k), initial=initial)
+        results[name] = (its[0], observables(solver.disc))
+    (rest_its, rest), (guess_its, guess) = results["rest"], results["guess"]
+    assert guess_its < rest_its
+    for q in ("pressure_drop", "flow_rate", "max_outward_deflection"):
+        assert guess[q] == pytest.approx(rest[q], rel=1e-8)

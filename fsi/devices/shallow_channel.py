@@ -79,6 +79,9 @@ DEVICE = Device(
     cells=cells,
     check=_check,
     pressure_inlet=True,
-    order=1.0,
+    # In-plane cells halved twice from the demo's coarse mesh (make shallow): the pressure
+    # drop converges at 2.2, the roof's bulge at 2.0 (the layers through H and t moved the
+    # demo's values by at most 0.05 % and 0.17 %).
+    order=2.0,
     sections=lambda scene: [(scene.geometry.L, "roof")],
 )

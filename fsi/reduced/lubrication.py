@@ -4,9 +4,11 @@ A section's gap grows linearly with the pressure over the external one, s = p - 
 c(y) s across the width (the wall's bulge per unit pressure) and its width by 2 d s (side
 walls pushed apart). The flow per unit pressure gradient is then a cubic in s,
 
-    g(s) = k / (12 eta) [int (H + c s)^3 dy + 2 d H^3 s],
+    g(s) = 1 / (12 eta) [int (H + c s)^3 dy + 2 d H^3 s - (1 - k) W H^3],
 
-k = 1, or the rigid duct's side-wall factor c(W/H) (Mortensen et al.). Mass conservation,
+k = 1, or the rigid duct's side-wall factor c(W/H) (Mortensen et al.): the side walls' drag
+acts within about H of them, where the wall is held and the gap stays H, so it takes the rigid
+duct's share off the conductance whatever the bulge. Mass conservation,
 Q = -g(p) dp/dx, integrates along a segment to G(s_in) - G(s_out) = Q length (G the quartic
 antiderivative of g), marched from the outlet (gauge 0) to the inlet.
 """
@@ -26,15 +28,16 @@ class Section:
     weights: np.ndarray  # quadrature weights across the width (they sum to W)
     bulge: np.ndarray  # gap change per unit pressure at the quadrature points (m/Pa)
     widening: float = 0.0  # displacement of each side wall per unit pressure (m/Pa)
-    drag: float = 1.0  # side-wall factor on the conductance (1: none)
+    drag: float = 1.0  # the rigid duct's side-wall factor c(W/H) (1: no side-wall drag)
     peak: float | None = None  # the largest gap change per unit pressure (m/Pa), if known
 
     def conductance(self, eta: float) -> np.ndarray:
         """Coefficients g0..g3 of g(s) (m^4/(Pa s) per Pa^k)."""
         H, w, c = self.H, self.weights, self.bulge
-        g = np.array([H**3 * w.sum(), 3 * H**2 * (w * c).sum() + 2 * self.widening * H**3,
+        g = np.array([H**3 * (w.sum() - (1.0 - self.drag) * self.W),
+                      3 * H**2 * (w * c).sum() + 2 * self.widening * H**3,
                       3 * H * (w * c**2).sum(), (w * c**3).sum()])
-        return self.drag * g / (12.0 * eta)
+        return g / (12.0 * eta)
 
     @property
     def max_bulge(self) -> float:

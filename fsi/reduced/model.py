@@ -18,6 +18,7 @@ from fsi.reduced.lubrication import (
 from fsi.reduced.walls import plate_section, strip_section
 from fsi.scene import Scene
 from fsi.theory import shallow_channel as theory
+from fsi.theory.rigid_channel import mortensen_factor
 
 # The plate-lubrication theory's regime (Christov et al. 2018); outside it the model is said
 # to be rough, never silently used.
@@ -42,12 +43,6 @@ def applies(scene: Scene) -> bool:
     return device is not None and device.sections is not None and scene.has_flow
 
 
-def _drag(W, H):
-    from fsi.theory.rigid_channel import mortensen_factor
-
-    return mortensen_factor(W / H)
-
-
 def segments(scene: Scene, wall: str = "auto", side_walls: bool = True) -> tuple[list, str]:
     """(segments from the inlet, the wall model used): 'plate' (Kirchhoff, closed form) or
     'strip' (the cross-section solved in 2D); auto: the plate for a roof alone, the strip
@@ -58,10 +53,10 @@ def segments(scene: Scene, wall: str = "auto", side_walls: bool = True) -> tuple
     block = g.walls == "block"
     if wall == "auto":
         wall = "strip" if block else "plate"
-    drag = _drag(g.W, g.H) if side_walls else 1.0
+    drag = mortensen_factor(g.W / g.H) if side_walls else 1.0
     rigid = Section(g.W, g.H, np.array([g.W]), np.array([0.0]), drag=drag)
     if w.model == "rigid":
-        roof = rigid
+        roof, wall = rigid, "rigid"
     elif wall == "plate":
         roof = plate_section(E, nu, g.t, g.W, g.H, drag=side_walls)
     else:
@@ -181,7 +176,8 @@ def summary_block(scene: Scene) -> dict | None:
 
 def table(result: dict) -> str:
     """What `fsi estimate` prints."""
-    lines = [f"reduced model ({result['wall']} cross-sections, lubrication flow), "
+    lines = [f"reduced model ({result['wall']} cross-sections, lubrication flow with the side "
+             "walls' drag), "
              f"{result['time_s'] * 1e3:.1f} ms"]
     rows = result.get("sweep") or [result]
     head = f"{'value':>12s} " if "sweep" in result else ""

@@ -248,6 +248,9 @@ def headline(values: dict) -> str:
     three_d = values.get("dimension") == 3  # a duct's flow rate is a volume flux
     parts = [f"{text} {values[k]:.6g} {'m^3/s' if three_d and k == 'flow_rate' else unit}"
              for k, text, unit in _HEADLINE if values.get(k) is not None]
+    out = values.get("max_outward_deflection")
+    if out is not None and out > (values.get("max_deflection") or 0.0):
+        parts.insert(1, f"bulge out of the channel {out:.6g} m")  # the flow's own pressure
     for key, v in values.items():
         if key.startswith("displacement_") and isinstance(v, list):
             parts.append(f"{key.replace('_', ' ')} ({', '.join(f'{x:.6g}' for x in v)}) m")

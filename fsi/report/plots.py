@@ -169,8 +169,11 @@ def _sweep(folder: Path, rows: list[dict], key: str, reduced: list[dict] = ()) -
     """Two quantities against the swept value: the deflection (a roof the flow bulges out:
     that bulge) and the pressure drop, or for a body in the flow (no membrane), its drag and
     lift; the reduced model's beside them where summary.json has it."""
+    # Into the channel by less than a thousandth of the bulge out (round-off: 1e-12 m against
+    # microns): the bulge is what the sweep changes.
     bulged = (rows[0].get("max_outward_deflection") is not None
-              and all(r.get("max_deflection", 0.0) == 0.0 for r in rows)
+              and all(r.get("max_deflection", 0.0) <= 1e-3 * r["max_outward_deflection"]
+                      for r in rows)
               and any(r["max_outward_deflection"] > 0.0 for r in rows))
     shown = ([("max_outward_deflection", "roof bulge out of the channel [µm]", 1e6)] if bulged
              else [("max_deflection", "max deflection [µm]", 1e6)] if "max_deflection" in rows[0]

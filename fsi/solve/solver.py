@@ -226,8 +226,9 @@ def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None
     value (at every step for arclength); value is None for a single solve. With
     report_first=False the first value is solved but not reported (a resumed sweep).
     `initial`: a state of this scene's first value on another mesh of the same domain (a
-    finer or coarser one); Newton starts from it at the full load, and from rest with the
-    load ramp if that fails.
+    finer or coarser one), or a callable filling the discretisation's state (a reduced
+    model's); Newton starts from it at the full load, and from rest with the load ramp if
+    that fails.
     """
     scene, c = solver.scene, solver.disc.coefficients
     sw = scene.sweep
@@ -263,23 +264,33 @@ CARRIED_MAX_ITERATIONS = 10
 
 
 def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport | None:
-    """Newton at the full load from `initial` carried onto this mesh; None (and the Newton
-    iterations still counted) where it does not converge to a valid state."""
+    """Newton at the full load from `initial` carried onto this mesh (or filled in by it);
+    None (and the Newton iterations still counted) where it does not converge to a valid
+    state."""
     system.set_parameter(1.0)
-    interpolate_state(solver.disc.state, initial)
-    # The carried state starts with a residual far smaller than rest's, so a tolerance
-    # relative to it would stop sooner than a solve from rest: only the absolute one counts.
+    # Converged means what it means from rest: the residual below rtol times rest's (at the
+    # full load) or below atol. Relative to the start's own residual it would mean less for
+    # a good start (far smaller than rest's) and more for one that misses the boundary
+    # values (larger).
+    s, problem = solver.scene.solver, solver.problem
+    solver.disc.set_rest()
+    rest = problem.assemble_residual(problem.b.duplicate())
+    atol = max(s.atol, s.rtol * rest.norm())
+    rest.destroy()
+    if callable(initial):  # it fills the state itself (the reduced model's guess)
+        initial(solver.disc)
+    else:
+        interpolate_state(solver.disc.state, initial)
     # A good start converges in a few iterations; one that needs more is left for the ramp.
-    s = solver.scene.solver
-    solver.problem.set_tolerances(rtol=0.0, atol=s.atol,
-                                  max_it=min(s.max_iterations, CARRIED_MAX_ITERATIONS))
+    problem.set_tolerances(rtol=0.0, atol=atol,
+                           max_it=min(s.max_iterations, CARRIED_MAX_ITERATIONS))
     try:
         report = system.solve()
     finally:
-        solver.problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
+        problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
     if report.converged and system.state_is_valid():
         return report
-    log.info("Newton from the other mesh's state did not converge (%s); loading from rest",
+    log.info("Newton from the first guess did not converge (%s); loading from rest",
              report.message)
     return None
 
