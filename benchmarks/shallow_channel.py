@@ -13,6 +13,7 @@ et al. (2018).
    time of each.
 3. The local check at mid-length: the 3D roof across the width against the clamped plate's
    shape for the local pressure.
+   The roof alone (no flow) under a uniform pressure: the mesh's and the stretching's share.
 4. How they differ as L/W, t/W and H/W vary, and with walls = 'block'.
 5. Gervais et al.'s (2006) fit coefficient alpha: predicted by the plate model, and fitted to
    the 3D sweep.
@@ -165,6 +166,24 @@ def local_check(folder: Path, sc) -> dict:
             "shape_error": float(np.max(np.abs(bulge / bulge[0] - plate / plate[0])))}
 
 
+def roof_alone(out: Path, sc, pressure: float) -> dict:
+    """The 3D roof without flow under a uniform pressure on its underside, at the local
+    pressure of the mid-length check and at 1/100 of it, against the clamped plate: the
+    linear ratio is the discretisation's, the rest the roof's stretching (the plate theory
+    is linear)."""
+    from fsi.theory.shallow_channel import bending_stiffness
+
+    g, w = sc.geometry, sc.wall
+    plate = g.W**4 / (384 * bending_stiffness(w.youngs_modulus, w.poisson_ratio, g.t))
+    mesh = {"mesh.plane_cells": sc.mesh.plane_cells, "mesh.length_cells": sc.mesh.length_cells}
+    ratios = {}
+    for name, p in (("linear", pressure / 100), ("at_local_pressure", pressure)):
+        s, _ = run(single(**mesh, **{"fluid.inlet_velocity": 0.0,
+                                     "load.underside_pressure": p}), out / f"roof_{name}")
+        ratios[name] = s["max_outward_deflection"] / (plate * p)
+    return ratios
+
+
 def variations(out: Path, coarse: bool) -> list[dict]:
     from fsi.reduced import model
 
@@ -258,8 +277,8 @@ def tables(result: dict) -> str:
         dp = r["pressure_drop"] / base["pressure_drop"] - 1
         bulge = r["max_outward_deflection"] / base["max_outward_deflection"] - 1
         lines.append(f"{r['key']} = 2 (plane 16, length 8): Δp {dp:+.3%}, bulge {bulge:+.3%}.")
-    lines += ["", f"### Δp–Q, flow-controlled ({s['dofs']} dofs, {s['newton_iterations']} Newton "
-              f"iterations, whole sweep {s['flow_seconds']:.0f} s of which solve "
+    lines += ["", f"### Δp–Q, flow-controlled ({s['dofs']} dofs, {s['newton_iterations']} "
+              f"Newton iterations, whole sweep {s['flow_seconds']:.0f} s of which solve "
               f"{s['flow_solve_seconds']:.0f} s; reduced model's sweep "
               f"{s['reduced_sweep_seconds'] * 1e3:.1f} ms)", "",
               "| Q (nl/s) | Δp 3D (Pa) | Δp reduced | Δp theory | Δp rigid | 3D vs theory | "
@@ -281,9 +300,13 @@ def tables(result: dict) -> str:
                      f"{r['Q_3d'] / r['Q_flow_controlled'] - 1:+.1e} | "
                      f"{r['Q_3d'] / r['Q_reduced'] - 1:+.2%} |")
     loc = result["local"]
+    roof = result["roof_alone"]
     lines += ["", f"### Mid-length cross-section: local pressure {loc['pressure_Pa']:.4f} Pa; "
               f"3D centre bulge / clamped plate's {loc['centre_ratio']:.4f}; largest difference "
-              f"of the normalised shapes {loc['shape_error']:.2%}.", "",
+              f"of the normalised shapes {loc['shape_error']:.2%}. The roof alone (no flow) "
+              f"under that pressure, uniform: {roof['at_local_pressure']:.4f} of the plate's "
+              f"bulge; under 1/100 of it: {roof['linear']:.4f} (the mesh's share; the rest is "
+              "the roof's stretching, which the linear plate leaves out).", "",
               "### Geometry variations (each at the flow rate that bulges the roof by 0.2 H at "
               "the inlet by the reduced model)", "",
               "| case | dofs | Δp 3D (Pa) | Δp plate | Δp strip | Δp theory | 3D vs theory | "
@@ -291,10 +314,10 @@ def tables(result: dict) -> str:
               "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["variations"]:
         th = r["dp_theory"]
-        theory = f"{th:.4g} | {r['dp_3d'] / th - 1:+.2%}" if th else "- | -"
+        theory = f"{th:.4f} | {r['dp_3d'] / th - 1:+.2%}" if th else "- | -"
         lines.append(
-            f"| {r['label']} | {r['dofs']} | {r['dp_3d']:.4g} | {r['dp_plate']:.4g} | "
-            f"{r['dp_strip']:.4g} | {theory} | {r['dp_3d'] / r['dp_plate'] - 1:+.2%} | "
+            f"| {r['label']} | {r['dofs']} | {r['dp_3d']:.4f} | {r['dp_plate']:.4f} | "
+            f"{r['dp_strip']:.4f} | {theory} | {r['dp_3d'] / r['dp_plate'] - 1:+.2%} | "
             f"{r['dp_3d'] / r['dp_strip'] - 1:+.2%} | {r['bulge_3d'] * 1e6:.3f} / "
             f"{r['bulge_plate'] * 1e6:.3f} / {r['bulge_strip'] * 1e6:.3f} | "
             f"{'; '.join(r['outside_validity']) or '-'} |")
@@ -352,6 +375,7 @@ def main(out: str = "results/shallow", docs: str | None = None, coarse: bool = F
     result["sweeps"] = sweeps(out, coarse)
     sc = scene(**({"mesh.plane_cells": 8, "mesh.length_cells": 4} if coarse else {}))
     result["local"] = local_check(Path(result["sweeps"]["folder"]), sc)
+    result["roof_alone"] = roof_alone(out, sc, result["local"]["pressure_Pa"])
     result["variations"] = variations(out, coarse)
     result["gervais"] = gervais(result["sweeps"]["flow"], sc)
     result["ranks"] = None if coarse else ranks()
