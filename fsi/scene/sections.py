@@ -50,7 +50,8 @@ class Fluid:
     inlet_pressure: float = param(
         0.0, "Pa", "pressure-controlled inlet: when > 0 the inlet holds this pressure (over "
         "the gauge-0 outlet) instead of the inflow velocity, and the flow rate is an output; "
-        "channel, channel-3d and shallow-channel devices, the rigid channel then meshed whole", non_negative,
+        "channel, channel-3d and shallow-channel devices, the rigid channel then meshed whole",
+        non_negative,
     )
     convection: str = param(
         "auto", "-", "'on', 'off' (Stokes) or 'auto' (off when Re = rho U0 H / eta < 1e-3)",
@@ -145,8 +146,9 @@ class Mesh:
         "by 1.25 a cell to the plane cell size at the clamped ends)", positive,
     )
     half_width: bool = param(
-        True, "-", "channel-3d and shallow-channel: mesh the half y >= 0 of the (mirror-symmetric) device, with "
-        "symmetry conditions on y = 0; false meshes the whole width",
+        True, "-", "channel-3d and shallow-channel: mesh the half y >= 0 of the "
+        "(mirror-symmetric) device, with symmetry conditions on y = 0; false meshes the whole "
+        "width",
     )
     refinement: int = param(0, "-", "halve every cell size this many times", non_negative)
     truncate: bool = param(
