@@ -7,13 +7,14 @@ step puts right."""
 from __future__ import annotations
 
 import numpy as np
+from dolfinx import fem
 
 from fsi.scene import Scene
 
 
 def filler(scene: Scene, reduced: dict):
-    """state -> None, filling a 3D channel's discretisation state (the `initial` of
-    fsi.solve.solve_scene) from the reduced model's answer `reduced` (fsi.reduced.model)."""
+    """fill(disc): sets a 3D channel discretisation's state from the reduced model's answer
+    `reduced` (fsi.reduced.model.solve); the `initial` of fsi.solve.solve_scene."""
     g, eta = scene.geometry, scene.fluid.viscosity
     x_m = np.asarray(reduced["along"]["x"])
     p_Pa = np.asarray(reduced["along"]["pressure"])
@@ -41,7 +42,7 @@ def filler(scene: Scene, reduced: dict):
             return np.where(fluid, p, 0.0)
 
         def velocity(x):
-            h = (g.H + bulge(x) * s.length)  # the local gap (m)
+            h = g.H + bulge(x) * s.length  # the local gap (m)
             zeta = np.clip(x[2] / H, 0.0, 1.0)
             G = -np.interp(x[0] * s.length, x_m, gradient)
             vx = G * h**2 * zeta * (1 - zeta) / (2 * eta) / s.velocity
@@ -54,15 +55,9 @@ def filler(scene: Scene, reduced: dict):
             i = disc.parts.get(part)
             if i is not None:
                 V, dofs = state.function_space.sub(i).collapse()
-                u = _function(V)
+                u = fem.Function(V)
                 u.interpolate(f)
                 state.x.array[dofs] = u.x.array
         state.x.scatter_forward()
 
     return fill
-
-
-def _function(V):
-    from dolfinx import fem
-
-    return fem.Function(V)

@@ -32,20 +32,20 @@ def sample(disc: Discretisation, part: str, points: np.ndarray) -> np.ndarray:
     one row per point; each point evaluated on the rank owning a cell that holds it."""
     msh = disc.mesh.mesh
     f = disc.state.sub(disc.parts[part]).collapse()
-    key = ("line_tree",)
-    if key not in disc.compiled:
-        disc.compiled[key] = geometry.bb_tree(msh, msh.topology.dim)
-    tree = disc.compiled[key]
-    candidates = geometry.compute_collisions_points(tree, points)
-    cells = geometry.compute_colliding_cells(msh, candidates, points)
+    if "line_tree" not in disc.compiled:
+        disc.compiled["line_tree"] = geometry.bb_tree(msh, msh.topology.dim)
+    candidates = geometry.compute_collisions_points(disc.compiled["line_tree"], points)
+    colliding = geometry.compute_colliding_cells(msh, candidates, points)
     size = int(np.prod(f.ufl_shape)) if f.ufl_shape else 1
     values = np.full((len(points), size), np.nan)
     owned = msh.topology.index_map(msh.topology.dim).size_local
-    found = [i for i in range(len(points))
-             if len(cells.links(i)) and cells.links(i)[0] < owned]
+    # A point on a partition boundary is in cells of several ranks: any owned one will do.
+    cell_of = {i: next((c for c in colliding.links(i) if c < owned), None)
+               for i in range(len(points))}
+    found = [i for i, c in cell_of.items() if c is not None]
     if found:
-        values[found] = f.eval(points[found], np.array([cells.links(i)[0] for i in found],
-                                                       dtype=np.int32)).reshape(len(found), -1)
+        cells = np.array([cell_of[i] for i in found], dtype=np.int32)
+        values[found] = f.eval(points[found], cells).reshape(len(found), -1)
     every = msh.comm.allgather(values)
     out = every[0].copy()
     for other in every[1:]:
