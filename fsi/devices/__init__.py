@@ -32,6 +32,10 @@ def device_for(scene: Scene, solving: bool = True) -> Device:
     if device is None:
         raise SceneError(f"scene key 'geometry.device' = {name!r} must be one of "
                          f"{', '.join(map(repr, DEVICES))}")
+    if scene.pressure_controlled and not device.pressure_inlet:
+        takes = ", ".join(n for n, d in DEVICES.items() if d.pressure_inlet)
+        raise SceneError(f"scene key 'fluid.inlet_pressure' = {scene.fluid.inlet_pressure!r} "
+                         f"is not for the {name} device ({takes} take it)")
     device.accept(scene)
     fits.check(device, scene, solving=solving)
     return device

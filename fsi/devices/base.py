@@ -118,11 +118,6 @@ class Device:
             raise SceneError(f"scene key 'wall.model' = {w.model!r} is not for "
                              f"geometry.device = {self.name!r} (it takes "
                              f"{', '.join(map(repr, self.wall_models))})")
-        if scene.pressure_controlled and not self.pressure_inlet:
-            raise SceneError(f"scene key 'fluid.inlet_pressure' = "
-                             f"{scene.fluid.inlet_pressure!r} is not for the {self.name} device "
-                             f"({', '.join(n for n, d in _devices() if d.pressure_inlet)} "
-                             "take it)")
         if scene.pressure_controlled and w.model in ("membrane", "beam"):
             raise SceneError(f"scene key 'fluid.inlet_pressure' = "
                              f"{scene.fluid.inlet_pressure!r} is not available with "
@@ -146,12 +141,6 @@ class Device:
                                  f"{self.name} device{self.why_fixed}")
         if self.check is not None:
             self.check(scene)
-
-
-def _devices():
-    from fsi.devices import DEVICES  # the table imports this module
-
-    return DEVICES.items()
 
 
 def scaled_dims(scene: Scene, scales: Scales, Lu: float = 0.0, Ld: float = 0.0) -> ChannelDims:
