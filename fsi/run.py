@@ -143,7 +143,8 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         if len(X):
             results.write_profile(f"profile{suffix}.csv", X, d)
         if lines.applies(disc):  # 3D channels: the latest value's lines
-            write_lines(results, disc, at_sweep_value(scene, value) if sw.parameter else scene)
+            write_lines(results, disc, reduced_model(at_sweep_value(scene, value))
+                        if sw.parameter else reduced)
         if write_fields:
             results.write_fields(f"fields{suffix}.bp", disc)
         if sw.parameter:
@@ -166,7 +167,8 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
             totals["solve"] += time.perf_counter() - t0 - (totals["output"] - written)
 
     if initial is None and not rebuild and not rows and (values or not sw.parameter):
-        initial = first_guess(at_sweep_value(scene, values[0]) if sw.parameter else scene)
+        initial = first_guess(at_sweep_value(scene, values[0]) if sw.parameter else scene,
+                              None if sw.parameter else reduced)
     try:
         if not sw.parameter:
             timed(solvers[0], on_value, initial=initial)
@@ -210,11 +212,12 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
     return final, solvers[-1], rows
 
 
-def first_guess(scene: Scene):
+def first_guess(scene: Scene, block: dict | None = None):
     """The reduced model's state where it describes the scene (it applies, solves, and the
     scene breaks none of its assumptions): Newton's start instead of rest, which saves about
-    one iteration of four on the shallow channel. None elsewhere."""
-    block = reduced_model(scene)
+    one iteration of four on the shallow channel. None elsewhere. `block`: the model's answer
+    at this scene if already computed."""
+    block = block if block is not None else reduced_model(scene)
     if block is None or block.get("status") != "ok" or block["outside_validity"]:
         return None
     from fsi.reduced.guess import filler
@@ -222,16 +225,15 @@ def first_guess(scene: Scene):
     return filler(scene, block)
 
 
-def write_lines(results: Results, disc, scene: Scene) -> None:
-    """profile_spanwise.csv (a deformable wall's) and pressure_along.csv (with the reduced
-    model's pressure at the same value beside the solve's, where it applies)."""
+def write_lines(results: Results, disc, reduced: dict | None) -> None:
+    """profile_spanwise.csv (a deformable wall's) and pressure_along.csv (with the pressure of
+    `reduced`, the reduced model's answer at the same value, beside the solve's)."""
     if lines.has_wall(disc):
         rows = ["x_m,y_m,deflection_m"]
         for x, y, d in lines.spanwise_profiles(disc):
             rows += [f"{x:.10e},{a:.10e},{b:.10e}" for a, b in zip(y, d)]
         results.write_text("profile_spanwise.csv", "\n".join(rows) + "\n")
     x, p = lines.pressure_along(disc)
-    reduced = reduced_model(scene) if not scene.sweep.parameter else None
     if reduced is not None and reduced.get("status") == "ok":
         along = reduced["along"]
         q = np.interp(x, along["x"], along["pressure"])

@@ -211,3 +211,35 @@ def test_reduced_model_first_guess_saves_newton_iterations():
     assert guess_its < rest_its
     for q in ("pressure_drop", "flow_rate", "max_outward_deflection"):
         assert guess[q] == pytest.approx(rest[q], rel=1e-8)
+
+
+def test_side_wall_drag_is_the_rigid_ducts_deficit():
+    """With the side walls' drag a rigid channel is Mortensen et al.'s duct exactly, and a
+    bulging roof loses the same conductance whatever its bulge (only g0 changes)."""
+    from fsi.theory import rigid_channel
+
+    sc = demo(**{"wall.model": "rigid"})
+    r = model.solve(sc)
+    Q = sc.fluid.inlet_velocity * W * H
+    assert r["pressure_drop"] == pytest.approx(
+        rigid_channel.pressure_drop(Q, W, H, ETA, L), rel=1e-12)
+    with_drag = plate_section(E, NU, T, W, H, drag=True).conductance(ETA)
+    without = plate_section(E, NU, T, W, H).conductance(ETA)
+    deficit = (1 - rigid_channel.mortensen_factor(W / H)) * W * H**3 / (12 * ETA)
+    assert without[0] - with_drag[0] == pytest.approx(deficit, rel=1e-12)
+    assert np.array_equal(with_drag[1:], without[1:])
+
+
+def test_lifting_is_skipped_only_when_the_boundary_values_hold():
+    """The residual's lifting of the Dirichlet values runs while the state misses one (at
+    rest the inflow is not yet there) and not once a solve has put them in."""
+    from conftest import coarse
+    from fsi.solve.solver import build, solve_scene
+
+    solver = build(coarse())
+    problem = solver.problem
+    solver.disc.set_rest()
+    x = solver.disc.state.x.petsc_vec
+    assert problem._lifting_needed(x)
+    solve_scene(solver)
+    assert not problem._lifting_needed(solver.disc.state.x.petsc_vec)

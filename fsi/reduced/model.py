@@ -109,7 +109,7 @@ def solve(scene: Scene, wall: str = "auto", stations: int = 65) -> dict:
         "max_deflection": in_bulge,
         "min_gap": g.H - in_bulge,
         "outside_validity": validity(scene, max(out_bulge, in_bulge), sol.flow_rate),
-        "along": {"x": (sol.x - sol.x[0] - _inlet(scene)).tolist(),
+        "along": {"x": (sol.x - _inlet(scene)).tolist(),  # sol.x from the inlet
                   "pressure": sol.pressure.tolist(), "bulge": sol.bulge.tolist()},
         "time_s": time.perf_counter() - t0,
     }

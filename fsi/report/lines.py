@@ -59,13 +59,11 @@ def spanwise_profiles(disc: Discretisation) -> list[tuple[float, np.ndarray, np.
     station."""
     d, s = disc.domain.dims, disc.scales.length
     y = np.linspace(*facet_extent(disc.mesh, Marker.INLET, axis=1), POINTS)  # the width
-    out = []
-    for f in STATIONS:
-        x = -d.L / 2 + f * d.L
-        pts = np.column_stack([np.full(POINTS, x), y, np.full(POINTS, d.H)])
-        u = sample(disc, "displacement", pts)
-        out.append((x * s, y * s, -u[:, 2] * s))
-    return out
+    xs = [-d.L / 2 + f * d.L for f in STATIONS]
+    pts = np.vstack([np.column_stack([np.full(POINTS, x), y, np.full(POINTS, d.H)])
+                     for x in xs])
+    u = sample(disc, "displacement", pts).reshape(len(xs), POINTS, -1)  # one pass, all lines
+    return [(x * s, y * s, -u[k, :, 2] * s) for k, x in enumerate(xs)]
 
 
 def pressure_along(disc: Discretisation) -> tuple[np.ndarray, np.ndarray]:
