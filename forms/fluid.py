@@ -1,4 +1,4 @@
-"""Steady incompressible Navier-Stokes in ALE form on the reference (mesh) configuration.
+"""Incompressible Navier-Stokes in ALE form on the reference (mesh) configuration.
 
 Unknowns: velocity v, pressure p; test functions psi (momentum) and q (continuity); u is the
 mesh displacement. With F = I + Grad u and J = det F the spatial integrals are pulled back,
@@ -25,10 +25,19 @@ def viscous_momentum(v, p, psi, u, eta, dx):
     return ufl.inner(J * cauchy_stress(v, p, u, eta) * ufl.inv(F).T, ufl.grad(psi)) * dx
 
 
-def convection(v, psi, u, rho, dx):
-    """int rho J (grad_x v) v . psi dX  (steady, mesh at rest: no mesh-velocity term)."""
+def convection(v, psi, u, rho, dx, w=None):
+    """int rho J (grad_x v)(v - w) . psi dX, w the mesh velocity (None: a mesh at rest, as in
+    a steady state)."""
     J = ufl.det(deformation_gradient(u))
-    return rho * J * ufl.dot(spatial_grad(v, u) * v, psi) * dx
+    relative = v if w is None else v - w
+    return rho * J * ufl.dot(spatial_grad(v, u) * relative, psi) * dx
+
+
+def acceleration(v_rate, psi, u, rho, dx):
+    """int rho J (dv/dt at fixed X) . psi dX: the ALE time derivative, taken at a point of the
+    moving mesh; with the mesh velocity's part of convection() it is the material one."""
+    J = ufl.det(deformation_gradient(u))
+    return rho * J * ufl.dot(v_rate, psi) * dx
 
 
 def continuity(v, q, u, dx):

@@ -84,6 +84,17 @@ def steady_kinematics(v, phi, dx):
     return ufl.inner(v, phi) * dx
 
 
+def kinematics(v, u_rate, phi, dx):
+    """int (v - du/dt) . phi dX: v is the solid's velocity."""
+    return ufl.inner(v - u_rate, phi) * dx
+
+
+def inertia(v_rate, psi, rho_s, dx):
+    """int rho_s dv/dt . psi dX (reference density: mass is conserved by the Lagrangian
+    description)."""
+    return rho_s * ufl.inner(v_rate, psi) * dx
+
+
 def incompressible_neo_hookean_cauchy(u, pi, G):
     """In-plane Cauchy stress sigma = -pi I + G (B - I)/J (J = 1 at the solution)."""
     F = deformation_gradient(u)

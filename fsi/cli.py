@@ -167,6 +167,12 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     from fsi.report.observables import headline
 
+    if scene.transient:
+        log.info("t = %g s reached in %d steps; %s; %d dofs, %d Newton iterations, %.2f s. "
+                 "Results in %s", summary["time_reached_s"], summary["steps"],
+                 headline(summary), summary["dofs"], summary["newton_iterations"],
+                 summary["wall_time_s"], out)
+        return 0
     log.info("%s; %d dofs, %d Newton iterations, %.2f s. Results in %s", headline(summary),
              summary["dofs"], summary["newton_iterations"], summary["wall_time_s"], out)
     return 0

@@ -29,6 +29,7 @@ from fsi.solve import build, solve_scene
 from fsi.solve.continuation import ContinuationError
 from fsi.solve.options import refusal
 from fsi.solve.snes import PETScError
+from fsi.transient import TransientFailed, run_transient
 
 log = logging.getLogger(__name__)
 
@@ -56,6 +57,14 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     """
     t_start = time.perf_counter()
     device_for(scene)  # a scene its device cannot run is refused before anything is written
+    if scene.transient:
+        if render:
+            log.warning("--render draws a steady state; a transient run's fields are in "
+                        "its fields.bp series")
+        try:
+            return run_transient(scene, Path(out_dir), comm, write_fields, resume)
+        except TransientFailed as err:
+            raise RunFailed(str(err)) from None
     target.check(scene)
     rows = completed_rows(scene, Path(out_dir)) if resume else []
     if resume and _finished(Path(out_dir)):

@@ -33,6 +33,10 @@ class Coefficients:
         self.eta, self.rho, self.G, self.pe, self.U0, self.ramp = c(), c(), c(), c(), c(), c()
         self.p_under, self.gravity, self.rho_s, self.tension = c(), c(), c(), c()
         self.p_in = c()  # a pressure-controlled inlet's pressure
+        # Scaled density per kg/m^3 (velocity^2 / stress): the wall's inertia is rho_s times
+        # it (its weight is rho_s g, in other units).
+        self.mass_unit = c()
+        self.mass_unit.value = scales.velocity**2 / scales.stress
         self.pressure_inlet = scene.pressure_controlled
         self.ramp.value = 1.0
         # The rigid channel's pressure gradient over plane Poiseuille flow's (the device's:
@@ -117,6 +121,11 @@ class Coefficients:
         """The wall's weight per unit reference volume, rho_s g along -y (-z in 3D), ramped."""
         down = [0.0] * (dim - 1) + [-1.0]
         return self.ramp * self.rho_s * self.gravity * ufl.as_vector(down)
+
+    @property
+    def wall_inertia(self):
+        """The wall's density in the scaled units of its inertia."""
+        return self.rho_s * self.mass_unit
 
     @property
     def inflow(self):

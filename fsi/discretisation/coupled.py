@@ -5,7 +5,8 @@ the solid, mesh in the fluid), solid pressure pi (P1). Rows:
   psi (tests v): fluid momentum in the fluid + solid equilibrium in the solid. Sharing psi across
       the interface makes the traction balance exact without an interface integral.
   q   (tests p): continuity in the fluid.
-  phi (tests u): mesh motion in the fluid + steady kinematics (v = 0) in the solid.
+  phi (tests u): mesh motion in the fluid + kinematics in the solid (v = 0 when steady,
+      v = du/dt in time).
   r   (tests pi): incompressibility J = 1 in the solid (or J - 1 = -pi/kappa); absent for a
       Saint Venant-Kirchhoff wall, which has no pressure unknown.
 p on solid-only dofs and pi on fluid-only dofs are fixed to 0. Where the membrane is clamped,
@@ -20,6 +21,7 @@ from petsc4py import PETSc
 
 from forms import fluid, loads, mesh_motion, solid
 from fsi.discretisation import walls
+from fsi.discretisation.history import TimeLevels
 from fsi.discretisation.system import Discretisation
 from fsi.fem.conditions import pin_dofs_outside
 from fsi.fem.spaces import measures, mixed_space, p1, p2_vector
@@ -45,18 +47,25 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     (v, p, u, pi), (psi, q, phi, r) = walls.split_state(state, ufl.TestFunction(W), scene)
     dx, ds = measures(result, scene.solver.quadrature_degree)
     dxF, dxS = dx(Marker.FLUID), dx(Marker.SOLID)
+    # In time, u's rate is the mesh's velocity in the fluid and the wall's in the solid.
+    time = TimeLevels(state) if scene.transient else None
+    rates = (time.rate(0), time.rate(2)) if time else None
 
     # Fluid. Its pressure unknown is in units of the viscous stress (eta_hat in stress units),
     # and continuity is weighted alike, so the Stokes block keeps its balance however small
     # the viscous stress is next to the solid's G (eta = 0.001 Pa s gives eta_hat ~ 1e-8).
     p_unit = float(c.eta.value)
     n = ufl.FacetNormal(msh)
-    R, momentum = fluid_rows(v, p, psi, q, u, c, physics, domain, dxF, ds, n, p_unit)
+    R, momentum = fluid_rows(v, p, psi, q, u, c, physics, domain, dxF, ds, n, p_unit, rates)
     R += mesh_motion_rows(u, phi, msh, scene, domain, dxF)
 
     # Solid.
     R += walls.wall_residual(u, pi, psi, r, c, scene, dxS)
-    R += solid.steady_kinematics(v, phi, dxS)
+    if time:
+        R += solid.inertia(rates[0], psi, c.wall_inertia, dxS)
+        R += solid.kinematics(v, rates[1], phi, dxS)
+    else:
+        R += solid.steady_kinematics(v, phi, dxS)
     R += loads.follower_pressure(u, psi, c.pe_load, n, ds(Marker.TOP))
 
     # The device's own conditions (inflow, no slip, held mesh; a Couette cell's lid ...).
@@ -71,19 +80,23 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
         bcs=bcs, coefficients=c, parts=parts, displacement=u, pressure_unit=p_unit,
-        momentum=momentum, iterative="coupled",
+        momentum=momentum, iterative="coupled", time=time,
     )
 
 
-def fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n, p_unit=1.0):
+def fluid_rows(v, p, psi, q, u, c, physics, domain, dx, ds, n, p_unit=1.0, rates=None):
     """ALE Navier-Stokes (or Stokes) on dx with the fully developed outflow on ds(OUTLET);
-    the pressure unknown is in units of p_unit. Returns (residual, momentum), momentum(test)
-    being the momentum residual for another test function (drag and lift)."""
+    the pressure unknown is in units of p_unit. `rates`: (dv/dt, mesh velocity or None) in
+    time, None when steady. Returns (residual, momentum), momentum(test) being the momentum
+    residual for another test function (drag and lift)."""
+    v_rate, w = rates if rates else (None, None)
 
     def momentum(test):
         R = fluid.viscous_momentum(v, p_unit * p, test, u, c.eta, dx)
         if physics.convection:
-            R += fluid.convection(v, test, u, c.rho, dx)
+            R += fluid.convection(v, test, u, c.rho, dx, w)
+        if v_rate is not None:
+            R += fluid.acceleration(v_rate, test, u, c.rho, dx)
         return R
 
     R = momentum(psi) + fluid.continuity(v, p_unit * q, u, dx)

@@ -13,6 +13,7 @@ from mpi4py import MPI
 
 from fsi.devices.base import Domain
 from fsi.discretisation.coefficients import Coefficients
+from fsi.discretisation.history import TimeLevels
 from fsi.scene.physics import Physics, Scales
 from geometry import MeshResult
 
@@ -39,6 +40,8 @@ class Discretisation:
     # Which iterative linear solver fits this system (fsi.solve.linear_solvers): 'coupled'
     # (a solid wall coupled to a flow), 'solid' (a u-pi wall alone), None where there is none.
     iterative: Optional[str] = None
+    # A transient discretisation's previous states and BDF constants (None: steady).
+    time: Optional[TimeLevels] = None
 
     def set_rest(self) -> None:
         """The state at rest: no load, no flow, no deformation."""

@@ -29,11 +29,12 @@ def wall_residual(u, pi, psi, r, c, scene, dx):
     return R
 
 
-def split_state(state, test, scene):
+def split_state(state, test, scene, extra: int = 0):
     """(fields, tests) of a mixed state whose last part is pi when the law has one, with
-    None in pi's place otherwise."""
+    None in pi's place otherwise; `extra` parts after pi (or its place) follow it."""
     fields, tests = list(ufl.split(state)), list(ufl.split(test))
     if not has_pressure(scene):
-        fields.append(None)
-        tests.append(None)
+        at = len(fields) - extra
+        fields.insert(at, None)
+        tests.insert(at, None)
     return fields, tests

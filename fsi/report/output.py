@@ -81,6 +81,14 @@ class Results:
         lines = [",".join(keys)] + [",".join(_csv(r[k]) for k in keys) for r in rows]
         self.write_text(name, "\n".join(lines) + "\n")
 
+    def append_row(self, name: str, row: dict) -> None:
+        """One more row of a CSV file write_rows started (the same columns): a long series
+        grows by a line a step instead of being rewritten."""
+        if self.comm.rank == 0:
+            with (self.dir / name).open("a") as f:
+                f.write(",".join(_csv(v) for v in row.values()) + "\n")
+        self.comm.barrier()
+
     def write_fields(self, name: str, disc: Discretisation) -> None:
         """Velocity, pressures and displacement (SI, units in the names) on the deformed mesh."""
         write_fields(self.dir / name, disc)
@@ -90,48 +98,69 @@ def _csv(v) -> str:
     return f"{v:.10e}" if isinstance(v, float) else str(v)
 
 
-_UNITS = {"velocity": "m/s", "pressure": "Pa", "displacement": "m", "solid_pressure": "Pa"}
+_UNITS = {"velocity": "m/s", "pressure": "Pa", "displacement": "m", "solid_pressure": "Pa",
+          "wall_velocity": "m/s"}
+
+
+class FieldSeries:
+    """Velocity, pressures and displacement (SI, units in the names) on the deformed mesh,
+    written to one VTX folder at every write(t) (a time series ParaView animates)."""
+
+    def __init__(self, path: Path, disc: Discretisation):
+        msh = disc.mesh.mesh
+        s = disc.scales
+        self.disc, self.path, self.msh = disc, Path(path), msh
+        self.scale = {"velocity": s.velocity, "pressure": s.stress * disc.pressure_unit,
+                      "displacement": s.length, "solid_pressure": s.stress,
+                      "wall_velocity": s.velocity}
+        V2 = fem.functionspace(msh, ("Lagrange", 2, (msh.geometry.dim,)))
+        Q2 = fem.functionspace(msh, ("Lagrange", 2))
+        self.out = {}
+        for part in disc.parts:
+            f = disc.part(part)
+            self.out[part] = fem.Function(V2 if f.ufl_shape else Q2,
+                                          name=f"{part} [{_UNITS[part]}]")
+        self.u1 = None
+        if disc.part("displacement") is not None:
+            self.u1 = fem.Function(fem.functionspace(msh, ("Lagrange", 1,
+                                                           (msh.geometry.dim,))))
+        self.tmp = self.path.with_name(f".{self.path.name}.tmp")
+        self.vtx = io.VTXWriter(msh.comm, str(self.tmp), list(self.out.values()),
+                                engine="BP4")
+
+    def write(self, t: float) -> None:
+        msh, disc = self.msh, self.disc
+        for part, g in self.out.items():
+            g.interpolate(disc.part(part))
+            g.x.array[:] *= self.scale[part]
+        # Move the mesh to the deformed configuration for writing, then put it back.
+        x0 = msh.geometry.x.copy()
+        if self.u1 is not None:
+            self.u1.interpolate(disc.part("displacement"))
+            gdim = msh.geometry.dim
+            nodes = msh.geometry.dofmap.reshape(-1)
+            dofs = self.u1.function_space.dofmap.list.reshape(-1)
+            values = self.u1.x.array.reshape(-1, gdim)
+            msh.geometry.x[nodes, :gdim] += values[dofs]
+        msh.geometry.x[:] *= disc.scales.length  # the mesh is in units of H; ParaView: m
+        try:
+            self.vtx.write(t)
+        finally:
+            msh.geometry.x[:] = x0
+
+    def close(self) -> None:
+        """Close the series and give it its final name (never a half-written folder)."""
+        self.vtx.close()
+        comm = self.msh.comm
+        comm.barrier()
+        if comm.rank == 0:
+            if self.path.exists():
+                shutil.rmtree(self.path)
+            os.replace(self.tmp, self.path)
+        comm.barrier()
 
 
 def write_fields(path: Path, disc: Discretisation) -> None:
-    msh = disc.mesh.mesh
-    s = disc.scales
-    scale = {"velocity": s.velocity, "pressure": s.stress * disc.pressure_unit,
-             "displacement": s.length,
-             "solid_pressure": s.stress}
-    V2 = fem.functionspace(msh, ("Lagrange", 2, (msh.geometry.dim,)))
-    Q2 = fem.functionspace(msh, ("Lagrange", 2))
-    out = []
-    for part in disc.parts:
-        f = disc.part(part)
-        g = fem.Function(V2 if f.ufl_shape else Q2, name=f"{part} [{_UNITS[part]}]")
-        g.interpolate(f)
-        g.x.array[:] *= scale[part]
-        out.append(g)
-
-    # Move the mesh to the deformed configuration for writing, then put it back.
-    x0 = msh.geometry.x.copy()
-    u = disc.part("displacement")
-    if u is not None:
-        V1 = fem.functionspace(msh, ("Lagrange", 1, (msh.geometry.dim,)))
-        u1 = fem.Function(V1)
-        u1.interpolate(u)
-        gdim = msh.geometry.dim
-        nodes = msh.geometry.dofmap.reshape(-1)
-        dofs = V1.dofmap.list.reshape(-1)
-        values = u1.x.array.reshape(-1, gdim)
-        msh.geometry.x[nodes, :gdim] += values[dofs]
-    msh.geometry.x[:] *= s.length  # the solver's mesh is in units of H; ParaView gets metres
-    # Written beside its final name and renamed when complete: never a half-written folder.
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        with io.VTXWriter(msh.comm, str(tmp), out, engine="BP4") as vtx:
-            vtx.write(0.0)
-    finally:
-        msh.geometry.x[:] = x0
-    msh.comm.barrier()
-    if msh.comm.rank == 0:
-        if path.exists():
-            shutil.rmtree(path)
-        os.replace(tmp, path)
-    msh.comm.barrier()
+    series = FieldSeries(path, disc)
+    series.write(0.0)
+    series.close()

@@ -1,6 +1,7 @@
 """Pictures drawn from a results folder's files alone, so `fsi plot DIR` redraws them without
-solving again: profile.png (the last profile), profiles.png (a sweep's overlay) and sweep.png
-(max deflection and pressure drop against the swept value). Serial: call on one rank."""
+solving again: profile.png (the last profile), profiles.png (a sweep's overlay), sweep.png
+(max deflection and pressure drop against the swept value) and timeseries.png (a transient
+run's). Serial: call on one rank."""
 
 from __future__ import annotations
 
@@ -90,7 +91,29 @@ def plot_results(folder: Path) -> list[Path]:
         written.append(_along(folder))
     if (folder / "fit.json").exists():
         written.append(plot_fit(folder))
+    if (folder / "timeseries.csv").exists():
+        written.append(_timeseries(folder))
     return written
+
+
+# What a time series shows, first found first: (column, axis label, scale).
+TIME_PANELS = [("displacement_A_y", "uy(A) [mm]", 1e3), ("max_deflection", "max deflection [µm]",
+                                                       1e6),
+               ("lift", "lift [N/m]", 1.0), ("drag", "drag [N/m]", 1.0),
+               ("flow_rate", "flow rate [m²/s]", 1.0), ("displacement_A_x", "ux(A) [mm]", 1e3)]
+
+
+def _timeseries(folder: Path) -> Path:
+    """timeseries.png: two of the series (the flag's tip or the membrane, and the flow's
+    force or flow rate) against time."""
+    rows = read_rows(folder / "timeseries.csv")
+    t = np.array([r["time"] for r in rows])
+    colour = raster.viridis(1)[0]
+    panels = [raster.Panel("time [s]", text, [raster.Series(t, np.array([r[c] * scale
+                                                                         for r in rows]),
+                                                            colour, "")])
+              for c, text, scale in TIME_PANELS if rows and c in rows[0]][:2]
+    return raster.draw(panels, folder / "timeseries.png", width=1200, height=510)
 
 
 def plot_fit(folder: Path) -> Path:

@@ -16,17 +16,19 @@ from fsi.scene.model import (
 from fsi.scene.sections import (
     CONTINUABLE,
     SECTIONS,
+    TIME_DEPENDENT,
     Fluid,
     Geometry,
     Load,
     Mesh,
     Solver,
     Sweep,
+    Time,
     Wall,
 )
 
 __all__ = [
-    "CONTINUABLE", "SECTIONS", "Fluid", "Geometry", "Load", "Mesh", "Scene", "SceneError",
-    "Solver", "Sweep", "Wall", "apply_overrides", "at_sweep_value", "describe_keys",
-    "from_dict", "load", "numeric_keys", "parse_override", "split_key", "sweep_value",
+    "CONTINUABLE", "SECTIONS", "TIME_DEPENDENT", "Fluid", "Geometry", "Load", "Mesh", "Scene",
+    "SceneError", "Solver", "Sweep", "Time", "Wall", "apply_overrides", "at_sweep_value",
+    "describe_keys", "from_dict", "load", "numeric_keys", "parse_override", "split_key", "sweep_value",
 ]

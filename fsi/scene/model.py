@@ -15,17 +15,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from fsi.scene import petsc
+from fsi.scene import histories, petsc
 from fsi.scene.fields import SceneError
 from fsi.scene.sections import (
     CONTINUABLE,
     SECTIONS,
+    TIME_DEPENDENT,
     Fluid,
     Geometry,
     Load,
     Mesh,
     Solver,
     Sweep,
+    Time,
     Wall,
 )
 
@@ -39,6 +41,7 @@ class Scene:
     mesh: Mesh = field(default_factory=Mesh)
     solver: Solver = field(default_factory=Solver)
     sweep: Sweep = field(default_factory=Sweep)
+    time: Time = field(default_factory=Time)
 
     def __post_init__(self):
         if self.wall.shear_modulus > 0:  # resolved into youngs_modulus, the key continued
@@ -76,6 +79,7 @@ class Scene:
             raise SceneError(
                 f"scene key 'sweep.values' = {sw.values!r} given without 'sweep.parameter'"
             )
+        self._check_time()
         flow = self.has_flow
         if self.load.underside_pressure and flow:
             raise SceneError(
@@ -94,22 +98,72 @@ class Scene:
             raise SceneError(f"scene key 'wall.tension' = {w.tension!r} must be > 0 for "
                              "wall.model = 'membrane'")
 
+    def _check_time(self):
+        t = self.time
+        if not t.end:
+            changed = [f"time.{f.name}" for f in dataclasses.fields(Time)
+                       if getattr(t, f.name) != f.default and f.name != "end"]
+            if changed:
+                raise SceneError(f"scene key '{changed[0]}' = {self.get(changed[0])!r} "
+                                 "given without time.end (a steady scene)")
+            return
+        if not 0 < t.step <= t.end:
+            raise SceneError(f"scene key 'time.step' = {t.step!r} must be > 0 and at most "
+                             f"time.end = {t.end!r}")
+        if self.sweep.parameter:
+            raise SceneError(f"scene key 'sweep.parameter' = {self.sweep.parameter!r}: a "
+                             "transient scene (time.end > 0) cannot also sweep")
+        if self.solver.target_error:
+            raise SceneError(f"scene key 'solver.target_error' = {self.solver.target_error!r}"
+                             ": not available for a transient scene (time.end > 0)")
+        if self.wall.model in ("membrane", "beam"):
+            raise SceneError(f"scene key 'wall.model' = {self.wall.model!r} is steady only; "
+                             "a transient scene (time.end > 0) needs a meshed wall "
+                             "('neo-hookean', 'saint-venant-kirchhoff') or 'rigid'")
+        if self.solver.linear_solver != "direct":
+            raise SceneError(f"scene key 'solver.linear_solver' = "
+                             f"{self.solver.linear_solver!r}: a transient scene (time.end > 0) "
+                             "is solved with 'direct' (MUMPS)")
+        for key in TIME_DEPENDENT:
+            history = self.history(key)
+            low = history.smallest(self.get(key))
+            if low < 0:
+                raise SceneError(f"scene key 'time.{key.split('.')[1]}' = "
+                                 f"{self.get('time.' + key.split('.')[1])!r} takes {key} to "
+                                 f"{low:g} < 0")
+
+    @property
+    def transient(self) -> bool:
+        """A run in time (time.end > 0) rather than a steady solve."""
+        return self.time.end > 0
+
+    def history(self, key: str) -> histories.History:
+        """How the load `key` (one of TIME_DEPENDENT) follows time."""
+        name = key.split(".")[1]
+        return histories.parse(f"time.{name}", getattr(self.time, name))
+
+    def run_values(self, key: str) -> list[float]:
+        """Every value `key` takes during the run: the scene's own, the swept ones, and a
+        time history's extremes."""
+        values = [self.get(key)]
+        if self.sweep.parameter == key:
+            values += list(self.sweep.values)
+        if self.transient and key in TIME_DEPENDENT:
+            history = self.history(key)
+            values += [history.largest(values[0]), history.smallest(values[0])]
+        return values
+
     @property
     def pressure_controlled(self) -> bool:
         """The inlet holds fluid.inlet_pressure (> 0 at some point of the run) instead of an
         inflow velocity."""
-        sw = self.sweep
-        return self.fluid.inlet_pressure > 0 or (sw.parameter == "fluid.inlet_pressure"
-                                                 and max(sw.values) > 0)
+        return max(self.run_values("fluid.inlet_pressure")) > 0
 
     @property
     def has_flow(self) -> bool:
-        """Whether the fluid moves at some point of the run (the scene or a swept value)."""
-        if self.pressure_controlled:
-            return True
-        sw = self.sweep
-        return self.fluid.inlet_velocity > 0 or (sw.parameter == "fluid.inlet_velocity"
-                                                 and max(sw.values) > 0)
+        """Whether the fluid moves at some point of the run (the scene, a swept value, a
+        time history)."""
+        return self.pressure_controlled or max(self.run_values("fluid.inlet_velocity")) > 0
 
     def get(self, key: str):
         section, name = split_key(key)
@@ -204,6 +258,12 @@ def load(path: str | Path, overrides: list[str] = ()) -> Scene:
                                       or wall.get("youngs_modulus_from")):
         raise SceneError(f"scene key 'wall.shear_modulus' = {wall['shear_modulus']!r} given "
                          "with wall.youngs_modulus: give one of the two")
+    time = data.get("time")
+    if isinstance(time, dict):  # a history's table file, given relative to the scene file
+        for key in TIME_DEPENDENT:
+            name = key.split(".")[1]
+            if isinstance(time.get(name), str):
+                time[name] = histories.resolve(time[name], path.parent)
     scene = from_dict(data)
     scene = apply_overrides(scene, dict(parse_override(o) for o in overrides))
     scene = mesh_file_from(scene, path.parent)

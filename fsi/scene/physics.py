@@ -42,6 +42,11 @@ class Scales:
     stress: float  # Pa
     velocity: float  # m/s
 
+    @property
+    def time(self) -> float:
+        """s: the time a fluid particle takes to travel one length scale."""
+        return self.length / self.velocity
+
 
 def wall_has_pressure(model: str) -> bool:
     """Neo-Hookean walls are u-pi mixed (pi the pressure of J = 1, or kappa (1 - J));
@@ -50,11 +55,9 @@ def wall_has_pressure(model: str) -> bool:
 
 
 def _run_values(scene: Scene, key: str) -> list[float]:
-    """Every value key takes during the run (the scene's own and the swept ones)."""
-    values = [scene.get(key)]
-    if scene.sweep.parameter == key:
-        values += list(scene.sweep.values)
-    return values
+    """Every value key takes during the run (the scene's own, the swept ones, a time
+    history's extremes)."""
+    return scene.run_values(key)
 
 
 def inlet_velocities(scene: Scene) -> list[float]:

@@ -219,9 +219,57 @@ class Sweep:
     )
 
 
+@section
+class Time:
+    _name = "time"
+    # A scene without [time] (end = 0) is steady.
+    end: float = param(0.0, "s", "end time of a transient run from t = 0 (0: a steady "
+                       "solve)", non_negative)
+    step: float = param(0.0, "s", "time step (the first step when time.adaptive)",
+                        non_negative)
+    scheme: str = param(
+        "bdf2", "-", "'bdf2' (second order, A-stable, little numerical damping at small "
+        "steps; its first step is backward Euler) or 'backward-euler' (first order, heavily "
+        "damped: for a state reached through time)", one_of("bdf2", "backward-euler"),
+    )
+    adaptive: bool = param(
+        False, "-", "choose every step from BDF2's local error estimate (the predictor's "
+        "distance to the solution) so that it stays near time.tolerance",
+    )
+    tolerance: float = param(1e-4, "-", "time.adaptive: local error per step, relative to "
+                             "the largest displacement and velocity", positive)
+    initial: str = param(
+        "rest", "-", "the state at t = 0: 'rest' (no flow, no deformation) or 'steady' (the "
+        "steady solution at the loads' t = 0 values, e.g. a valve before its control "
+        "pressure switches)", one_of("rest", "steady"),
+    )
+    output_every: int = param(0, "-", "write the fields every this many steps (one VTX "
+                              "series, an animation in ParaView); 0: only at the end",
+                              non_negative)
+    checkpoint_every: int = param(0, "-", "write a restart checkpoint every this many steps "
+                                  "(fsi run --resume DIR continues from it); 0: never",
+                                  non_negative)
+    # How a load follows time: "constant" (the scene's value throughout), "step T0" (0
+    # before T0, the value from T0 on), "ramp T" (linear from 0 to the value over [0, T]),
+    # "smooth-ramp T" ((1 - cos(pi t / T)) / 2 times the value over [0, T]), "sine F A" (the
+    # value plus A sin(2 pi F t), A in the key's unit), "table FILE.csv" (columns time, value
+    # in SI units, linear between rows, held beyond them; path relative to the scene file).
+    external_pressure: str = param("constant", "-", "how load.external_pressure follows "
+                                   "time (README: time-dependent loads)", None)
+    inlet_velocity: str = param("constant", "-", "how fluid.inlet_velocity follows time",
+                                None)
+    inlet_pressure: str = param("constant", "-", "how fluid.inlet_pressure follows time",
+                                None)
+    gravity: str = param("constant", "-", "how load.gravity follows time", None)
+
+
 SECTIONS = {
-    cls._name: cls for cls in (Geometry, Fluid, Wall, Load, Mesh, Solver, Sweep)
+    cls._name: cls for cls in (Geometry, Fluid, Wall, Load, Mesh, Solver, Sweep, Time)
 }
+
+# The keys a [time] section can make follow time (time.<name> says how).
+TIME_DEPENDENT = ("load.external_pressure", "fluid.inlet_velocity", "fluid.inlet_pressure",
+                  "load.gravity")
 
 # Keys whose change needs no new mesh or forms: continuation updates them in place.
 CONTINUABLE = (

@@ -1,0 +1,79 @@
+"""Mean, amplitude and frequency of a time series that has become periodic, as Turek & Hron
+define them: over the last period, mean = (max + min) / 2 and amplitude = (max - min) / 2;
+the frequency from the length of the last periods, each period running from one rise of the
+series through the middle of its range to the next. Extremes are located between samples by
+the parabola through the three samples around each."""
+
+from __future__ import annotations
+
+import numpy as np
+
+# Frequency from at most this many of the last periods (their mean length).
+PERIODS_FOR_FREQUENCY = 3
+# A period starts where the series rises through the middle of its range, having been below
+# the middle by this fraction of the half-range and going on above it by as much.
+HYSTERESIS = 0.5
+
+
+def _vertex(t: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float]:
+    """(time, value) of the parabola's extremum through samples i-1, i, i+1."""
+    (t0, t1, t2), (y0, y1, y2) = t[i - 1:i + 2], y[i - 1:i + 2]
+    d = (t0 - t1) * (t0 - t2) * (t1 - t2)
+    a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / d
+    b = (t2**2 * (y0 - y1) + t1**2 * (y2 - y0) + t0**2 * (y1 - y2)) / d
+    if a == 0:
+        return float(t1), float(y1)
+    tv = -b / (2 * a)
+    if not t0 <= tv <= t2:
+        return float(t1), float(y1)
+    return float(tv), float(y1 + (tv - t1) * (b + a * (tv + t1)))
+
+
+def _crossings(t: np.ndarray, y: np.ndarray) -> list[float]:
+    """Times where y rises through the middle of its late range, each counted only after y
+    has been well below and then well above it (a wiggle near the middle or at an extreme is
+    not a period)."""
+    late = y[len(y) // 2:]
+    middle, half = 0.5 * (late.max() + late.min()), 0.5 * (late.max() - late.min())
+    low, high = middle - HYSTERESIS * half, middle + HYSTERESIS * half
+    out, armed, last = [], False, None
+    for i in range(len(y) - 1):
+        if y[i] < low:
+            armed = True
+        if armed and y[i] < middle <= y[i + 1]:
+            last = t[i] + (middle - y[i]) / (y[i + 1] - y[i]) * (t[i + 1] - t[i])
+        if armed and last is not None and y[i + 1] > high:
+            out.append(float(last))
+            armed, last = False, None
+    return out
+
+
+def _extremes(t: np.ndarray, y: np.ndarray, a: float, b: float) -> tuple[float, float]:
+    """(max, min) of y over [a, b], refined by parabolas between the samples."""
+    inside = np.nonzero((t >= a) & (t <= b))[0]
+    inside = inside[(inside > 0) & (inside < len(t) - 1)]
+    i, j = inside[np.argmax(y[inside])], inside[np.argmin(y[inside])]
+    return _vertex(t, y, i)[1], -_vertex(t, -y, j)[1]
+
+
+def periodic(t, y) -> dict | None:
+    """{'mean', 'amplitude', 'frequency', 'periods', 'amplitude_change'} of the last period
+    of y(t), or None when the series holds fewer than two periods (or does not move).
+    amplitude_change: the last period's amplitude relative to the one before (how far the
+    oscillation still is from settling), None with only one period."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    if len(t) < 5 or not np.ptp(y[len(y) // 2:]) > 1e-12 * max(1.0, np.max(np.abs(y))):
+        return None
+    starts = _crossings(t, y)
+    if len(starts) < 2:
+        return None
+    top, bottom = _extremes(t, y, starts[-2], starts[-1])
+    times = starts[-PERIODS_FOR_FREQUENCY - 1:]
+    period = (times[-1] - times[0]) / (len(times) - 1)
+    change = None
+    if len(starts) >= 3:
+        before = np.subtract(*_extremes(t, y, starts[-3], starts[-2])) / 2
+        change = (0.5 * (top - bottom) - before) / before if before else None
+    return {"mean": 0.5 * (top + bottom), "amplitude": 0.5 * (top - bottom),
+            "frequency": 1.0 / period, "periods": len(starts) - 1,
+            "amplitude_change": change}

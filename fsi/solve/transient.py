@@ -1,0 +1,189 @@
+"""Time integration of a transient scene: one Newton solve of the monolithic system per step
+(BDF2, or backward Euler), the loads following their time histories, the step halved when
+Newton fails and, with time.adaptive, chosen from BDF2's local error estimate.
+
+The state is predicted by extrapolating the previous levels (Newton's start). With
+time.adaptive the predictor is quadratic, so that its distance to the solution is of the
+scheme's own order: BDF2's local error is then about 2/11 of it (Milne's device; the error
+constants are -2/9 for BDF2 and 1 for the quadratic extrapolation at a constant step).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+from mpi4py import MPI
+
+from fsi.scene import TIME_DEPENDENT
+from fsi.solve.snes import SolveReport
+
+log = logging.getLogger(__name__)
+
+# Milne's factor of BDF2 with a quadratic predictor (see the module's text).
+MILNE = 2.0 / 11.0
+# Adaptive steps change by at most these factors, with a safety margin on the estimate.
+GROW, SHRINK, SAFETY = 2.0, 0.25, 0.9
+# A last step shorter than this fraction of the step is merged into the one before it.
+SLIVER = 1e-3
+
+
+class TransientError(RuntimeError):
+    """The integration stopped at `time` (s); the state holds the last step reached."""
+
+    def __init__(self, message: str, time: float, report: SolveReport | None):
+        super().__init__(message)
+        self.time = time
+        self.report = report
+
+
+@dataclass
+class Clock:
+    """Where the integration is: time (scaled), the last step taken (scaled, None before the
+    first) and the number of steps; and the accepted states before the newest two, which
+    the quadratic predictor uses."""
+
+    time: float = 0.0
+    last_step: float | None = None
+    steps: int = 0
+    older: np.ndarray | None = None  # the state two levels before the newest
+    older_step: float | None = None  # the step from `older` to the previous level
+
+
+def set_loads(solver, t: float) -> None:
+    """The loads with a time history at time t (s)."""
+    scene, c = solver.scene, solver.disc.coefficients
+    for key in TIME_DEPENDENT:
+        history = scene.history(key)
+        if history.shape != "constant":
+            c.set(key, history.at(t, scene.get(key)))
+
+
+def initial_state(solver, solve_steady) -> None:
+    """The state at t = 0: rest, or the steady solution at the loads' t = 0 values (which
+    `solve_steady()` computes with the time derivatives switched off)."""
+    disc = solver.disc
+    c = disc.coefficients
+    for constant in disc.time.coefficients:
+        constant.value = 0.0  # no time derivative: the forms are the steady ones
+    set_loads(solver, 0.0)
+    if solver.scene.time.initial == "steady":
+        solve_steady()
+    else:
+        c.set("ramp", 1.0)
+        disc.set_rest()
+    disc.time.start(disc.state)
+
+
+def integrate(solver, clock: Clock, on_step=None) -> Clock:
+    """From clock.time to time.end; on_step(clock, report) after every step. Raises
+    TransientError (the state at the last step reached) when a step fails after
+    solver.max_retries halvings."""
+    scene, disc, problem = solver.scene, solver.disc, solver.problem
+    tc, scales = scene.time, disc.scales
+    end = tc.end / scales.time
+    step = clock.last_step if (tc.adaptive and clock.last_step) else tc.step / scales.time
+    bdf2 = tc.scheme == "bdf2"
+    x = disc.state.x.array
+    previous, before = disc.time.previous.x.array, disc.time.before.x.array
+    watched = _watched_dofs(disc) if tc.adaptive else None
+    while clock.time < end * (1 - 1e-12):
+        dt = min(step, end - clock.time)
+        if end - clock.time - dt < SLIVER * dt:
+            dt = end - clock.time
+        retries, report, extrapolate = 0, None, True
+        while True:
+            disc.time.set_step(dt, clock.last_step if bdf2 and clock.steps else None)
+            set_loads(solver, (clock.time + dt) * scales.time)
+            predicted = (_predict(clock, previous, before, dt, quadratic=tc.adaptive)
+                         if extrapolate else previous.copy())
+            x[:] = predicted
+            for bc in disc.bcs:  # the boundary values of the new time, exactly
+                bc.set(x)
+            disc.state.x.scatter_forward()
+            report = problem.solve()
+            valid = report.converged and _valid(problem)
+            error = (_local_error(x, predicted, watched, disc.state.function_space.mesh.comm)
+                     if valid and tc.adaptive and clock.older is not None else None)
+            if valid and (error is None or error <= tc.tolerance or retries >=
+                          scene.solver.max_retries):
+                break
+            if not valid and extrapolate and clock.steps > 0:
+                # An extrapolation through a jump (a load switched on, a start from rest)
+                # can be a worse start than the last state: that first, then shorter steps.
+                extrapolate = False
+                log.debug("t = %.6g s: %s; again from the last state",
+                          clock.time * scales.time, report.message)
+                continue
+            why = (report.message if not report.converged else
+                   "inverted element" if not valid else
+                   f"local error {error:.2e} > time.tolerance {tc.tolerance:g}")
+            if retries >= scene.solver.max_retries:
+                x[:] = previous
+                disc.state.x.scatter_forward()
+                raise TransientError(
+                    f"time step failed at t = {clock.time * scales.time:.6g} s ({why}) after "
+                    f"{retries} step halvings (dt = {dt * scales.time:.3g} s)",
+                    clock.time * scales.time, report)
+            retries += 1
+            dt *= 0.5 if error is None else max(SHRINK, SAFETY * (tc.tolerance / error) ** (1 / 3))
+            log.debug("t = %.6g s: %s; step cut to %.3g s", clock.time * scales.time, why,
+                      dt * scales.time)
+        clock.older, clock.older_step = before.copy(), clock.last_step
+        disc.time.shift(disc.state)
+        clock.time += dt
+        clock.last_step = dt
+        clock.steps += 1
+        if tc.adaptive and error is not None:
+            step = dt * min(GROW, max(SHRINK, SAFETY * (tc.tolerance / max(error, 1e-300))
+                                      ** (1 / 3)))
+        elif not tc.adaptive:
+            step = tc.step / scales.time  # a halved step goes back to the scene's
+        if on_step is not None:
+            on_step(clock, report)
+    return clock
+
+
+def _predict(clock: Clock, previous, before, dt: float, quadratic: bool) -> np.ndarray:
+    """Extrapolation of the last levels to the new time: linear through the last two, or
+    quadratic through the last three (adaptive steps); the last state before two levels
+    exist."""
+    if clock.steps == 0 or clock.last_step is None:
+        return previous.copy()
+    h1 = clock.last_step
+    if not quadratic or clock.older is None or clock.older_step is None:
+        return previous + dt / h1 * (previous - before)
+    # Lagrange through (t-h1-h2, older), (t-h1, before), (t, previous) at t + dt.
+    h2 = clock.older_step
+    t0, t1, t2, s = -h1 - h2, -h1, 0.0, dt
+    l0 = (s - t1) * (s - t2) / ((t0 - t1) * (t0 - t2))
+    l1 = (s - t0) * (s - t2) / ((t1 - t0) * (t1 - t2))
+    l2 = (s - t0) * (s - t1) / ((t2 - t0) * (t2 - t1))
+    return l0 * clock.older + l1 * before + l2 * previous
+
+
+def _watched_dofs(disc) -> np.ndarray:
+    """The dofs of the displacement and the velocities (the pressures are set by them)."""
+    V = disc.state.function_space
+    out = []
+    for name in ("displacement", "velocity", "wall_velocity"):
+        i = disc.parts.get(name)
+        if i is not None:
+            _, dofs = V.sub(i).collapse()
+            out.append(np.asarray(dofs))
+    return np.concatenate(out)
+
+
+def _local_error(x, predicted, watched, comm) -> float:
+    """BDF2's local error, relative to the largest watched value."""
+    diff = np.max(np.abs(x[watched] - predicted[watched]), initial=0.0)
+    size = np.max(np.abs(x[watched]), initial=0.0)
+    diff, size = (comm.allreduce(v, op=MPI.MAX) for v in (diff, size))
+    return MILNE * diff / size if size > 0 else 0.0
+
+
+def _valid(problem) -> bool:
+    min_det = problem.min_jacobian
+    return min_det is None or min_det() > 0.0
+

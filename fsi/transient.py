@@ -1,0 +1,166 @@
+"""A transient scene's run: from its initial state through time to time.end, writing a row of
+timeseries.csv after every step (so a failure keeps what was computed), the fields every
+time.output_every steps, checkpoints every time.checkpoint_every steps, and summary.json with
+the last values and, where the series has become periodic, mean, amplitude and frequency."""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+
+from mpi4py import MPI
+
+from fsi import checkpoint
+from fsi.report.observables import observables
+from fsi.report.output import FieldSeries, Results, scene_toml
+from fsi.report.periodic import periodic
+from fsi.report.plots import plot_results
+from fsi.scene import Scene, SceneError
+from fsi.scene import load as load_file
+from fsi.solve import build, solve_scene
+from fsi.solve.continuation import ContinuationError
+from fsi.solve.transient import Clock, TransientError, initial_state, integrate
+
+log = logging.getLogger(__name__)
+
+# The columns of timeseries.csv (after time, step and Newton iterations), as the scene has them.
+QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "flow_rate", "drag", "lift",
+              "displacement_A_x", "displacement_A_y", "min_mesh_jacobian")
+# Quantities whose periodic state summary.json reports.
+PERIODIC = ("max_deflection", "pressure_drop", "flow_rate", "drag", "lift",
+            "displacement_A_x", "displacement_A_y")
+# Log a line every this fraction of the run's time.
+LOG_EVERY = 0.05
+
+
+class TransientFailed(RuntimeError):
+    """The run stopped before time.end; timeseries.csv and summary.json say how far it got."""
+
+
+def row_of(disc, t: float, dt: float, iterations: int) -> dict:
+    obs = observables(disc)
+    keep = [k for k in QUANTITIES if k in obs]
+    if not disc.physics.fluid:  # the fluid at rest: no drop, no flow
+        keep = [k for k in keep if k not in ("pressure_drop", "flow_rate")]
+    return {"time": t, "step": dt, "newton_iterations": iterations,
+            **{k: obs[k] for k in keep}}
+
+
+def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
+                  write_fields: bool = True, resume: bool = False) -> dict:
+    t_start = time.perf_counter()
+    out_dir = Path(out_dir)
+    if resume:
+        _check_resume(scene, out_dir)
+    results = Results(out_dir, comm)
+    results.write_text("scene.toml", scene_toml(scene.to_dict()))
+    solver = build(scene, comm)
+    disc = solver.disc
+    totals = {"solve": 0.0, "output": 0.0, "iterations": 0}
+    T = disc.scales.time
+    if resume:
+        clock, rows = checkpoint.load(out_dir, disc)
+        log.info("resuming at t = %.6g s (step %d)", clock.time * T, clock.steps)
+    else:
+        t0 = time.perf_counter()
+        initial_state(solver, lambda: solve_scene(solver))
+        totals["solve"] += time.perf_counter() - t0
+        clock, rows = Clock(), [row_of(disc, 0.0, 0.0, 0)]
+    _write_series(results, rows)
+    every = scene.time.output_every
+    name = "fields.bp" if clock.steps == 0 else f"fields_{clock.steps:06d}.bp"
+    series = FieldSeries(out_dir / name, disc) if write_fields else None
+    if series is not None and (every or clock.steps == 0):
+        series.write(clock.time * T)
+    next_log = [clock.time * T + LOG_EVERY * scene.time.end]
+
+    def summary(status: str, **extra) -> dict:
+        last = rows[-1]
+        return {
+            "status": status,
+            "converged": status == "done",
+            "time_reached_s": last["time"],
+            "time_end_s": scene.time.end,
+            "steps": clock.steps,
+            "scheme": scene.time.scheme,
+            "adaptive": scene.time.adaptive,
+            **{k: last[k] for k in QUANTITIES if k in last},
+            "periodic": {k: p for k in PERIODIC if k in last
+                         for p in [periodic([r["time"] for r in rows], [r[k] for r in rows])]
+                         if p is not None},
+            "newton_iterations": totals["iterations"],
+            "mean_newton_iterations": totals["iterations"] / max(1, len(rows) - 1),
+            "dofs": solver.dofs,
+            "dimension": disc.mesh.mesh.geometry.dim,
+            "physics": disc.physics.label,
+            "mpi_ranks": comm.size,
+            "wall_time_s": time.perf_counter() - t_start,
+            "build_time_s": solver.build_time,
+            "solve_time_s": totals["solve"],
+            "output_time_s": totals["output"],
+            # Solve time per second of simulated time (the cost of a longer run).
+            "solve_time_per_simulated_s": totals["solve"] / max(last["time"], 1e-300),
+            **extra,
+        }
+
+    def on_step(clock: Clock, report) -> None:
+        t0 = time.perf_counter()
+        totals["iterations"] += report.iterations
+        t = clock.time * T
+        rows.append(row_of(disc, t, clock.last_step * T, report.iterations))
+        results.append_row("timeseries.csv", rows[-1])
+        if series is not None and every and clock.steps % every == 0:
+            series.write(t)
+        if scene.time.checkpoint_every and clock.steps % scene.time.checkpoint_every == 0:
+            checkpoint.save(out_dir, disc, clock, rows)
+        if t >= next_log[0] - 1e-12 * scene.time.end:
+            next_log[0] += LOG_EVERY * scene.time.end
+            shown = {k: rows[-1][k] for k in ("displacement_A_y", "lift", "max_deflection",
+                                              "flow_rate") if k in rows[-1]}
+            log.info("t = %.4g s (step %d): %s; %d Newton its, %.1f s", t, clock.steps,
+                     ", ".join(f"{k} = {v:.5g}" for k, v in shown.items()),
+                     report.iterations, time.perf_counter() - t_start)
+        totals["output"] += time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    try:
+        integrate(solver, clock, on_step)
+    except (TransientError, ContinuationError) as err:
+        totals["solve"] += time.perf_counter() - t0 - totals["output"]
+        results.write_json("summary.json", summary("failed", reason=str(err)))
+        _finish(series, results, comm)
+        raise TransientFailed(str(err)) from None
+    totals["solve"] += time.perf_counter() - t0 - totals["output"]
+    if series is not None and not (every and clock.steps % every == 0):
+        series.write(clock.time * T)  # the end state is always written
+    final = summary("done")
+    results.write_json("summary.json", final)
+    _finish(series, results, comm)
+    return final
+
+
+def _write_series(results: Results, rows: list[dict]) -> None:
+    results.write_rows("timeseries.csv", rows)
+
+
+def _finish(series, results: Results, comm) -> None:
+    if series is not None:
+        series.close()
+    if comm.rank == 0:
+        plot_results(results.dir)
+    comm.barrier()
+
+
+def _check_resume(scene: Scene, out_dir: Path) -> None:
+    if not (out_dir / "scene.toml").exists():
+        raise SceneError(f"--resume '{out_dir}': no run to resume there (no scene.toml)")
+    if load_file(out_dir / "scene.toml") != scene:
+        raise SceneError(f"--resume '{out_dir}': the scene differs from the one run there")
+    if checkpoint.where(out_dir) is None:
+        raise SceneError(f"--resume '{out_dir}': no checkpoint there (time.checkpoint_every "
+                         "= 0, or the run stopped before its first)")
+    summary = out_dir / "summary.json"
+    if summary.exists() and json.loads(summary.read_text()).get("status") == "done":
+        raise SceneError(f"--resume '{out_dir}': the run there is complete")

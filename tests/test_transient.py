@@ -1,0 +1,239 @@
+"""Transient FSI: the loads' time histories, BDF2's order and energy behaviour, the periodic
+state's mean/amplitude/frequency, restart, and the coupled system in time on 1 and 2 ranks."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+import fsi.transient
+from conftest import ROOT, env_for_subprocess
+from fsi.report.periodic import periodic
+from fsi.run import RunFailed, load_scene, run
+from fsi.scene import SceneError, apply_overrides, from_dict
+from fsi.scene.histories import parse
+
+CSM3 = ROOT / "demos" / "turek_csm3.toml"
+FSI3 = ROOT / "demos" / "turek_fsi3.toml"
+# The flag alone on a coarse mesh: fast, and its oscillation (period 0.91 s) is smooth.
+COARSE_FLAG = {"mesh.membrane_cells": 4, "time.checkpoint_every": 0}
+
+
+def flag(**overrides):
+    return apply_overrides(load_scene(CSM3), {**COARSE_FLAG, **overrides})
+
+
+def tip_at(scene, out) -> float:
+    """uy(A) at time.end."""
+    return run(scene, out, write_fields=False)["displacement_A_y"]
+
+
+# -- histories -------------------------------------------------------------------------------
+
+def test_histories_follow_time(tmp_path):
+    assert parse("k", "constant").at(3.0, 5.0) == 5.0
+    assert parse("k", "step 1").at(0.5, 5.0) == 0.0 and parse("k", "step 1").at(1.0, 5.0) == 5.0
+    assert parse("k", "ramp 2").at(0.5, 8.0) == pytest.approx(2.0)
+    assert parse("k", "ramp 2").at(3.0, 8.0) == 8.0
+    assert parse("k", "smooth-ramp 2").at(1.0, 2.0) == pytest.approx(1.0)
+    assert parse("k", "sine 2 1").at(0.125, 3.0) == pytest.approx(4.0)
+    table = tmp_path / "p.csv"
+    table.write_text("time,pressure\n0,0\n1,100\n3,300\n")
+    h = parse("k", f"table {table}")
+    assert h.at(2.0, 0.0) == pytest.approx(200.0) and h.at(9.0, 0.0) == 300.0
+    assert h.largest(0.0) == 300.0
+
+
+@pytest.mark.parametrize("text, says", [
+    ("wobble 2", "must be one of"),
+    ("ramp", "takes 1 number"),
+    ("ramp -1", "T must be > 0"),
+    ("sine 1 x", "takes numbers"),
+    ("table nowhere.csv", "cannot read"),
+])
+def test_malformed_history_refused(text, says):
+    with pytest.raises(SceneError, match=says) as err:
+        from_dict({"time": {"end": 1.0, "step": 0.1, "external_pressure": text}})
+    assert "time.external_pressure" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_bad_table_rows_refused(tmp_path):
+    table = tmp_path / "p.csv"
+    table.write_text("0,0\n1,x\n")
+    with pytest.raises(SceneError, match="row 2"):
+        from_dict({"time": {"end": 1.0, "step": 0.1, "inlet_pressure": f"table {table}"}})
+    table.write_text("0,0\n0,1\n")
+    with pytest.raises(SceneError, match="times must increase"):
+        from_dict({"time": {"end": 1.0, "step": 0.1, "inlet_pressure": f"table {table}"}})
+
+
+@pytest.mark.parametrize("time, says", [
+    ({"step": 0.1}, "given without time.end"),
+    ({"end": 1.0}, "'time.step' = 0.0"),
+    ({"end": 1.0, "step": 2.0}, "at most time.end"),
+    ({"end": 1.0, "step": 0.1, "external_pressure": "sine 1 1e6"}, "< 0"),
+])
+def test_bad_time_section_refused(time, says):
+    with pytest.raises(SceneError, match=says):
+        from_dict({"time": time})
+
+
+def test_transient_refuses_what_it_cannot_do():
+    with pytest.raises(SceneError, match="cannot also sweep"):
+        from_dict({"time": {"end": 1.0, "step": 0.1},
+                   "sweep": {"parameter": "load.external_pressure", "values": [1.0, 2.0]}})
+    with pytest.raises(SceneError, match="steady only"):
+        from_dict({"time": {"end": 1.0, "step": 0.1},
+                   "wall": {"model": "membrane", "tension": 1.0}})
+
+
+def test_a_table_is_read_relative_to_the_scene(tmp_path):
+    (tmp_path / "pe.csv").write_text("0,0\n1,1000\n")
+    path = tmp_path / "s.toml"
+    path.write_text('[time]\nend = 1.0\nstep = 0.5\nexternal_pressure = "table pe.csv"\n')
+    scene = load_scene(path)
+    assert scene.history("load.external_pressure").at(0.5, 0.0) == pytest.approx(500.0)
+
+
+# -- periodic state --------------------------------------------------------------------------
+
+def test_periodic_state_of_a_known_signal():
+    t = np.arange(0.0, 6.0, 0.002)
+    y = 2.0 + 3.0 * np.sin(2 * np.pi * 1.7 * t) + 0.01 * np.sin(2 * np.pi * 40 * t)
+    p = periodic(t, y)
+    # The wiggle moves each mid-range crossing by up to 0.01 / (3 * 2 pi * 1.7) = 3e-4 s; over
+    # the three periods timed (1.76 s) that is up to 4e-4 of the frequency.
+    assert p["frequency"] == pytest.approx(1.7, rel=1e-3)
+    assert p["mean"] == pytest.approx(2.0, abs=0.02)
+    assert p["amplitude"] == pytest.approx(3.0, rel=1e-2)
+    assert periodic(t, 1.0 - np.exp(-t)) is None  # no period: nothing made up
+
+
+# -- the scheme ------------------------------------------------------------------------------
+
+def test_bdf2_converges_at_second_order_in_time(shared_tmp):
+    """uy(A) of the flag at t = 0.1 s, its weight switched on smoothly over that time:
+    Richardson's order from three steps is 2 for BDF2 and 1 for backward Euler. (Switched on
+    at once, the weight excites the discrete flag's fastest modes, which the steps here do
+    not resolve, and the order comes out irregular, 0.9-1.8: measured.)"""
+    smooth = {"time.end": 0.1, "time.gravity": "smooth-ramp 0.1"}
+
+    def order(scheme):
+        u = [tip_at(flag(**smooth, **{"time.step": dt, "time.scheme": scheme}),
+                    shared_tmp / f"{scheme}{dt}") for dt in (0.01, 0.005, 0.0025)]
+        return np.log2((u[0] - u[1]) / (u[1] - u[2])), abs(u[1] - u[2])
+
+    bdf2, bdf2_change = order("bdf2")
+    euler, euler_change = order("backward-euler")
+    assert 1.9 < bdf2 < 2.2
+    assert 0.7 < euler < 1.3
+    assert bdf2_change < 0.25 * euler_change  # measured 0.12 at these steps
+
+
+def test_bdf2_keeps_an_undamped_oscillation(shared_tmp):
+    """The free oscillation of the flag (no damping in the model): at 90 steps a period BDF2
+    keeps its amplitude from one period to the next within 1 % (the period-to-period change
+    also holds the beat of the faster modes the sudden weight excites: +0.25 % measured),
+    where backward Euler's numerical damping takes off more than 5 % a period."""
+    changes = {}
+    for scheme in ("bdf2", "backward-euler"):
+        s = flag(**{"time.end": 2.8, "time.step": 0.01, "time.scheme": scheme})
+        out = shared_tmp / scheme
+        run(s, out, write_fields=False)
+        changes[scheme] = json.loads((out / "summary.json").read_text())[
+            "periodic"]["displacement_A_y"]["amplitude_change"]
+    assert abs(changes["bdf2"]) < 0.01
+    assert changes["backward-euler"] < -0.05
+
+
+def test_adaptive_steps_meet_the_tolerance(shared_tmp):
+    """Steps chosen from the local error estimate: the answer as close as a fine fixed step's,
+    in fewer steps. (The first two steps, before the estimate has three levels, are taken at
+    time.step: a load switched on at once needs a small one.)"""
+    smooth = {"time.end": 0.3, "time.gravity": "smooth-ramp 0.2"}
+    s = flag(**smooth, **{"time.step": 0.01, "time.adaptive": True, "time.tolerance": 1e-4})
+    summary = run(s, shared_tmp / "adaptive", write_fields=False)
+    fine = run(flag(**smooth, **{"time.step": 0.00125}), shared_tmp / "fine", write_fields=False)
+    assert summary["status"] == "done"
+    assert summary["displacement_A_y"] == pytest.approx(fine["displacement_A_y"], rel=1e-3)
+    assert summary["steps"] < fine["steps"]
+
+
+# -- outputs and restart ---------------------------------------------------------------------
+
+def test_timeseries_and_summary(shared_tmp):
+    s = flag(**{"time.end": 0.05, "time.step": 0.01, "time.output_every": 2})
+    out = shared_tmp / "series"
+    summary = run(s, out)
+    lines = (out / "timeseries.csv").read_text().splitlines()
+    assert lines[0].split(",")[:5] == ["time", "step", "newton_iterations",
+                                       "displacement_A_x", "displacement_A_y"]
+    assert "pressure_drop" not in lines[0]  # no fluid in this scene
+    assert len(lines) == 1 + 6  # t = 0 and five steps
+    assert float(lines[-1].split(",")[0]) == pytest.approx(0.05)
+    assert summary["steps"] == 5 and summary["status"] == "done"
+    assert (out / "fields.bp").is_dir()
+    assert (out / "timeseries.png").exists()
+
+
+def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
+    s = flag(**{"time.end": 0.1, "time.step": 0.01, "time.checkpoint_every": 3})
+    whole = run(s, shared_tmp / "whole", write_fields=False)
+    out = shared_tmp / "killed"
+    calls = {"n": 0}
+    real = fsi.transient.row_of
+
+    def dies_at_step_8(*args):
+        calls["n"] += 1
+        if calls["n"] > 8:  # t = 0 and seven steps: the last checkpoint is at step 6
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(fsi.transient, "row_of", dies_at_step_8)
+    with pytest.raises(KeyboardInterrupt):
+        run(s, out, write_fields=False)
+    monkeypatch.setattr(fsi.transient, "row_of", real)
+    resumed = run(s, out, write_fields=False, resume=True)
+    assert resumed["steps"] == whole["steps"] == 10
+    for key in ("displacement_A_x", "displacement_A_y"):
+        assert resumed[key] == pytest.approx(whole[key], rel=1e-10, abs=1e-16)
+    a = (shared_tmp / "whole" / "timeseries.csv").read_text().splitlines()
+    b = (out / "timeseries.csv").read_text().splitlines()
+    assert len(a) == len(b)
+    with pytest.raises(SceneError, match="complete"):
+        run(s, out, write_fields=False, resume=True)
+
+
+def test_a_failed_step_says_why_and_keeps_the_series(shared_tmp):
+    s = flag(**{"time.end": 0.05, "time.step": 0.01, "solver.max_iterations": 1,
+                "solver.max_retries": 1})
+    out = shared_tmp / "fails"
+    with pytest.raises(RunFailed, match="maximum Newton iterations"):
+        run(s, out, write_fields=False)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed" and "t = " in summary["reason"]
+    assert (out / "timeseries.csv").exists()
+
+
+# -- the coupled system in time --------------------------------------------------------------
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
+def test_fsi3_steps_agree_on_one_and_two_ranks(shared_tmp):
+    """A few steps of FSI3 (coarse) with the inflow ramped over 0.05 s: the flag moves, and
+    1 and 2 ranks agree."""
+    results = {}
+    for n in (1, 2):
+        out = shared_tmp / f"n{n}"
+        cmd = ["mpirun", "-n", str(n), "fsi", "run", str(FSI3), "--set",
+               "mesh.membrane_cells=2", "--set", "mesh.fluid_cells=5", "--set",
+               "time.end=0.02", "--set", "time.step=0.005", "--set",
+               'time.inlet_velocity="smooth-ramp 0.05"', "--set", "time.checkpoint_every=0",
+               "--out", str(out), "--quiet", "--no-fields"]
+        subprocess.run(cmd, check=True, env=env_for_subprocess())
+        results[n] = json.loads((out / "summary.json").read_text())
+    assert results[1]["steps"] == 4 and results[1]["status"] == "done"
+    assert abs(results[1]["displacement_A_y"]) > 0 and results[1]["drag"] > 0
+    for key in ("drag", "lift", "displacement_A_x", "displacement_A_y", "flow_rate"):
+        assert results[2][key] == pytest.approx(results[1][key], rel=1e-8), key
