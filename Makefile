@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow scaling container clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow transient valve-step scaling container clean
 
 setup:
 	bash scripts/setup
@@ -65,6 +65,15 @@ channel-3d: setup
 # (mesh convergence, Δp–Q both ways, geometry variations); regenerates docs/shallow_channel.md.
 shallow: setup
 	$(ENV) python benchmarks/shallow_channel.py --out results/shallow --docs docs/shallow_channel.md
+
+# Turek & Hron's unsteady cases CSM3, CFD3, FSI3, FSI2 on two meshes and two steps (~2 h on one
+# core: FSI3 and FSI2 are most of it); rows added to results/transient/transient.json.
+transient: setup
+	$(ENV) python benchmarks/transient.py --out results/transient
+
+# The valve switched on: response time against the squeeze-film estimate, in dt and mesh.
+valve-step: setup
+	$(ENV) python benchmarks/valve_step.py --out results/valve_step
 
 scaling: setup
 	$(ENV) python benchmarks/scaling_3d.py --out results/scaling_3d --docs docs/performance.md

@@ -1,15 +1,15 @@
 """Restart checkpoints of a transient run: the state, its two previous time levels (and the one
 before them that the adaptive predictor uses), the clock and the time series so far.
 
-Each rank saves its own part of the arrays (the mesh is rebuilt from the scene on resume, as
-deterministic as the first build), with a fingerprint of its mesh nodes: a resume on
-another number of ranks, or a mesh that came out differently, is refused instead of read
-wrongly. Written atomically: into `checkpoint.new`, which then replaces `checkpoint`.
+The arrays are keyed by what does not depend on the partition: each unknown's part of the
+mixed space, its component and the coordinates of its node on the reference mesh (the mesh is
+rebuilt from the scene on resume). So a run resumes on any number of ranks, and a mesh that
+came out differently is refused instead of read wrongly. Rank 0 writes one file, atomically:
+into `checkpoint.new`, which then replaces `checkpoint`.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import shutil
 from pathlib import Path
@@ -21,30 +21,51 @@ from fsi.scene import SceneError
 from fsi.solve.transient import Clock
 
 NAME = "checkpoint"
+# Node coordinates (scaled units, O(1)-O(100)) are matched to this many decimals.
+DECIMALS = 9
+LEVELS = ("state", "previous", "before", "older")
 
 
-def _fingerprint(disc) -> str:
-    """This rank's mesh nodes and its number of unknowns (ghosts included)."""
-    X = np.round(disc.mesh.mesh.geometry.x, 12)
-    return hashlib.sha256(X.tobytes() + str(len(disc.state.x.array)).encode()).hexdigest()
+def _owned_keys(disc) -> tuple[np.ndarray, np.ndarray]:
+    """(keys, dofs) of this rank's owned unknowns: keys are rows (part, component, x, y, z)."""
+    W = disc.state.function_space
+    owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
+    keys, dofs = [], []
+    for i in range(W.num_sub_spaces):
+        V, to_W = W.sub(i).collapse()
+        X = np.round(V.tabulate_dof_coordinates(), DECIMALS)
+        bs = V.dofmap.index_map_bs
+        to_W = np.asarray(to_W).reshape(-1, bs)
+        for c in range(bs):
+            keys.append(np.column_stack([np.full(len(X), i), np.full(len(X), c), X]))
+            dofs.append(to_W[:, c])
+    keys, dofs = np.vstack(keys), np.concatenate(dofs)
+    mine = dofs < owned
+    return keys[mine], dofs[mine]
+
+
+def _levels(disc, clock: Clock) -> dict[str, np.ndarray]:
+    out = {"state": disc.state.x.array, "previous": disc.time.previous.x.array,
+           "before": disc.time.before.x.array}
+    if clock.older is not None:
+        out["older"] = clock.older
+    return out
 
 
 def save(out_dir: Path, disc, clock: Clock, rows: list[dict]) -> None:
     comm = disc.mesh.mesh.comm
-    new, final, old = (Path(out_dir) / f"{NAME}{s}" for s in (".new", "", ".old"))
+    keys, dofs = _owned_keys(disc)
+    gathered = {"keys": comm.gather(keys, root=0)}
+    for name, array in _levels(disc, clock).items():
+        gathered[name] = comm.gather(array[dofs], root=0)
     if comm.rank == 0:
+        new, final, old = (Path(out_dir) / f"{NAME}{s}" for s in (".new", "", ".old"))
         shutil.rmtree(new, ignore_errors=True)
         new.mkdir(parents=True)
-    comm.barrier()
-    older = clock.older if clock.older is not None else np.zeros(0)
-    np.savez(new / f"rank{comm.rank}.npz", state=disc.state.x.array,
-             previous=disc.time.previous.x.array, before=disc.time.before.x.array,
-             older=older, fingerprint=np.array(_fingerprint(disc)))
-    comm.barrier()
-    if comm.rank == 0:
+        np.savez(new / "levels.npz", **{k: np.concatenate(v) for k, v in gathered.items()})
         (new / "clock.json").write_text(json.dumps({
-            "ranks": comm.size, "time": clock.time, "last_step": clock.last_step,
-            "steps": clock.steps, "older_step": clock.older_step, "rows": rows}))
+            "time": clock.time, "last_step": clock.last_step, "steps": clock.steps,
+            "older_step": clock.older_step, "rows": rows}))
         if final.exists():
             shutil.rmtree(old, ignore_errors=True)
             final.rename(old)
@@ -71,18 +92,28 @@ def load(out_dir: Path, disc) -> tuple[Clock, list[dict]]:
         raise SceneError(f"--resume '{out_dir}': no checkpoint there (time.checkpoint_every "
                          "= 0, or the run stopped before its first)")
     info = json.loads((path / "clock.json").read_text())
-    if info["ranks"] != comm.size:
-        raise SceneError(f"--resume '{out_dir}': the checkpoint was written on "
-                         f"{info['ranks']} MPI ranks; resume it on as many (now {comm.size})")
-    data = np.load(path / f"rank{comm.rank}.npz")
-    ok = str(data["fingerprint"]) == _fingerprint(disc)
-    if not comm.allreduce(ok, op=MPI.LAND):
+    data = np.load(path / "levels.npz")
+    index = {tuple(k): n for n, k in enumerate(data["keys"])}
+    keys, dofs = _owned_keys(disc)
+    found = np.array([index.get(tuple(k), -1) for k in keys], dtype=np.int64)
+    same = len(index) == comm.allreduce(len(keys), op=MPI.SUM) and bool(np.all(found >= 0))
+    if not comm.allreduce(same, op=MPI.LAND):
         raise SceneError(f"--resume '{out_dir}': the mesh differs from the checkpoint's")
-    disc.state.x.array[:] = data["state"]
-    disc.time.previous.x.array[:] = data["previous"]
-    disc.time.before.x.array[:] = data["before"]
-    older = data["older"] if len(data["older"]) else None
+    older = None
+    if "older" in data:
+        older = np.zeros_like(disc.state.x.array)
+    targets = {"state": disc.state.x.array, "previous": disc.time.previous.x.array,
+               "before": disc.time.before.x.array, "older": older}
+    for name in LEVELS:
+        if name in data:
+            targets[name][dofs] = data[name][found]
+    for f in (disc.state, disc.time.previous, disc.time.before):
+        f.x.scatter_forward()
+    if older is not None:  # its ghosts too, as the predictor reads whole arrays
+        carrier = disc.time.before.copy()
+        carrier.x.array[:] = older
+        carrier.x.scatter_forward()
+        older = carrier.x.array.copy()
     clock = Clock(time=info["time"], last_step=info["last_step"], steps=info["steps"],
                   older=older, older_step=info["older_step"])
     return clock, info["rows"]
-

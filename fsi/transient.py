@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import json
 import logging
+import resource
 import time
 from pathlib import Path
 
 from mpi4py import MPI
 
 from fsi import checkpoint
-from fsi.report.observables import observables
+from fsi.report.observables import membrane_profile, observables
 from fsi.report.output import FieldSeries, Results, scene_toml
 from fsi.report.periodic import periodic
 from fsi.report.plots import plot_results
@@ -102,6 +103,9 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             "output_time_s": totals["output"],
             # Solve time per second of simulated time (the cost of a longer run).
             "solve_time_per_simulated_s": totals["solve"] / max(last["time"], 1e-300),
+            # The largest resident memory of a rank (Linux reports kB).
+            "peak_memory_mb": comm.allreduce(
+                resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, op=MPI.MAX) / 1024.0,
             **extra,
         }
 
@@ -130,14 +134,14 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     except (TransientError, ContinuationError) as err:
         totals["solve"] += time.perf_counter() - t0 - totals["output"]
         results.write_json("summary.json", summary("failed", reason=str(err)))
-        _finish(series, results, comm)
+        _finish(series, results, comm, disc)
         raise TransientFailed(str(err)) from None
     totals["solve"] += time.perf_counter() - t0 - totals["output"]
     if series is not None and not (every and clock.steps % every == 0):
         series.write(clock.time * T)  # the end state is always written
     final = summary("done")
     results.write_json("summary.json", final)
-    _finish(series, results, comm)
+    _finish(series, results, comm, disc)
     return final
 
 
@@ -145,9 +149,13 @@ def _write_series(results: Results, rows: list[dict]) -> None:
     results.write_rows("timeseries.csv", rows)
 
 
-def _finish(series, results: Results, comm) -> None:
+def _finish(series, results: Results, comm, disc) -> None:
+    """Close the field series, write the membrane's last profile and draw the pictures."""
     if series is not None:
         series.close()
+    X, d = membrane_profile(disc)
+    if len(X):
+        results.write_profile("profile.csv", X, d)
     if comm.rank == 0:
         plot_results(results.dir)
     comm.barrier()

@@ -206,6 +206,32 @@ def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
         run(s, out, write_fields=False, resume=True)
 
 
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
+def test_resume_on_another_number_of_ranks(shared_tmp, monkeypatch):
+    """The checkpoint is keyed by node, not by partition: killed on one rank, resumed on two."""
+    s = flag(**{"time.end": 0.06, "time.step": 0.01, "time.checkpoint_every": 2})
+    whole = run(s, shared_tmp / "whole", write_fields=False)
+    out = shared_tmp / "killed"
+    real, calls = fsi.transient.row_of, {"n": 0}
+
+    def dies_at_step_4(*args):
+        calls["n"] += 1
+        if calls["n"] > 4:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(fsi.transient, "row_of", dies_at_step_4)
+    with pytest.raises(KeyboardInterrupt):
+        run(s, out, write_fields=False)
+    scene_file = out / "scene.toml"
+    subprocess.run(["mpirun", "-n", "2", "fsi", "run", str(scene_file), "--resume", str(out),
+                    "--quiet", "--no-fields"], check=True, env=env_for_subprocess())
+    resumed = json.loads((out / "summary.json").read_text())
+    assert resumed["steps"] == 6 and resumed["mpi_ranks"] == 2
+    for key in ("displacement_A_x", "displacement_A_y"):
+        assert resumed[key] == pytest.approx(whole[key], rel=1e-9)
+
+
 def test_a_failed_step_says_why_and_keeps_the_series(shared_tmp):
     s = flag(**{"time.end": 0.05, "time.step": 0.01, "solver.max_iterations": 1,
                 "solver.max_retries": 1})

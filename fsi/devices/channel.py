@@ -26,8 +26,9 @@ def channel_dims(scene: Scene, scales: Scales) -> tuple[ChannelDims, float, floa
     Lu, Ld = g.Lu / s, g.Ld / s
     keep = m.rigid_length * g.H / s
     # A pressure-controlled inlet meshes the rigid channel whole: the drop of a part not
-    # meshed would depend on the flow rate the run finds.
-    truncate = m.truncate and not scene.pressure_controlled
+    # meshed would depend on the flow rate the run finds. So does a transient run: while the
+    # wall moves, the outflow differs from the inflow the left-out part's drop is computed for.
+    truncate = m.truncate and not scene.pressure_controlled and not scene.transient
     Lu_m, Ld_m = (min(Lu, keep), min(Ld, keep)) if truncate else (Lu, Ld)
     dims = ChannelDims(H=g.H / s, L=g.L / s, t=g.t / s, Lu=Lu_m, Ld=Ld_m)
     return dims, Lu - Lu_m, Ld - Ld_m

@@ -153,7 +153,8 @@ class Mesh:
     refinement: int = param(0, "-", "halve every cell size this many times", non_negative)
     truncate: bool = param(
         True, "-", "mesh only rigid_length of the rigid channel each side; the rest is exact "
-        "plane Poiseuille flow (a pressure offset)",
+        "plane Poiseuille flow (a pressure offset); not with a pressure-controlled inlet or in "
+        "a transient run, which mesh the rigid channel whole",
     )
     rigid_length: float = param(
         3.0, "H", "meshed rigid channel length each side when truncated, in channel heights",

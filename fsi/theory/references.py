@@ -12,6 +12,20 @@ TUREK_HRON = {
              "drag": (14.295, 0.01), "lift": (0.7638, 0.01)},
 }
 
+# Turek & Hron (2006), the unsteady cases: quantity -> (mean, amplitude, frequency Hz) of the
+# last period, mean = (max + min)/2, amplitude = (max - min)/2.
+TUREK_HRON_UNSTEADY = {
+    "csm3": {"displacement_A_x": (-14.305e-3, 14.305e-3, 1.0995),
+             "displacement_A_y": (-63.607e-3, 65.160e-3, 1.0995)},
+    "cfd3": {"drag": (439.45, 5.6183, 4.3956), "lift": (-11.893, 437.81, 4.3956)},
+    "fsi2": {"displacement_A_x": (-14.58e-3, 12.44e-3, 3.8),
+             "displacement_A_y": (1.23e-3, 80.6e-3, 2.0),
+             "drag": (208.83, 73.75, 3.8), "lift": (0.88, 234.2, 2.0)},
+    "fsi3": {"displacement_A_x": (-2.69e-3, 2.53e-3, 10.9),
+             "displacement_A_y": (1.48e-3, 34.38e-3, 5.3),
+             "drag": (457.3, 22.66, 10.9), "lift": (2.22, 149.78, 5.3)},
+}
+
 # The Turek-Hron mesh series of the report and the benchmark: (mesh.membrane_cells,
 # mesh.fluid_cells, mesh.refinement); the demo scenes use TUREK_HRON_DEMO_MESH.
 TUREK_HRON_DEMO_MESH = (16, 10, 0)

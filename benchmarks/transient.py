@@ -1,0 +1,150 @@
+"""Turek & Hron's (2006) unsteady benchmarks, CSM3, CFD3, FSI2 and FSI3: the mean, amplitude and
+frequency of the last period of each published quantity against the published values, on
+two meshes and two time steps per case (work against precision), the solve time per simulated
+second and the peak memory.
+
+    scripts/fsi-env python benchmarks/transient.py [--only csm3,cfd3] [--smoke]
+                                                   [--out results/transient]
+    make transient
+
+Every run is an `fsi run` of the case's demo scene with the run's overrides (one process each,
+so its memory is its own); its row is added to transient.json as soon as it ends, so a long
+benchmark interrupted keeps what it measured, and --only runs add to the file. --smoke: a few
+steps of each case (what the tests run), no comparison.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from fsi.theory.references import TUREK_HRON_UNSTEADY  # noqa: E402
+
+# case -> (demo scene, simulated time (s), runs: (label, overrides)); the first run of each is
+# the demo's own mesh and step (the headline), the others move one of the two.
+CASES = {
+    "csm3": ("turek_csm3.toml", 4.0, [
+        ("demo: 8 cells, dt 0.005", {}),
+        ("4 cells", {"mesh.membrane_cells": 4}),
+        ("16 cells", {"mesh.membrane_cells": 16}),
+        ("dt 0.01", {"time.step": 0.01}),
+        ("dt 0.0025", {"time.step": 0.0025}),
+    ]),
+    "cfd3": ("turek_cfd3.toml", 8.0, [
+        ("demo: 8 cells, dt 0.005", {}),
+        ("4 cells", {"mesh.membrane_cells": 4}),
+        ("dt 0.0025", {"time.step": 0.0025}),
+    ]),
+    "fsi3": ("turek_fsi3.toml", 8.0, [
+        ("demo: 8 cells, dt 0.002", {}),
+        ("4 cells", {"mesh.membrane_cells": 4}),
+        ("dt 0.001", {"time.step": 0.001}),
+    ]),
+    "fsi2": ("turek_fsi2.toml", 15.0, [
+        ("demo: 8 cells, dt 0.005", {}),
+        ("4 cells", {"mesh.membrane_cells": 4}),
+    ]),
+}
+SMOKE = {"time.end": 0.02, "time.step": 0.005, "mesh.membrane_cells": 2,
+         "mesh.fluid_cells": 5, "time.inlet_velocity": "smooth-ramp 0.05"}
+
+
+def _value(v) -> str:
+    return json.dumps(v) if isinstance(v, str) else repr(v)
+
+
+def run_case(case: str, label: str, overrides: dict, end: float, out: Path) -> dict:
+    demo, _, _ = CASES[case]
+    folder = out / f"{case}_{re.sub('[^0-9a-z]+', '_', label.lower()).strip('_')}"
+    sets = {"time.end": end, "time.checkpoint_every": 0, **overrides}
+    cmd = ["fsi", "run", str(ROOT / "demos" / demo), "--out", str(folder), "--quiet",
+           "--no-fields"]
+    for k, v in sets.items():
+        if k == "time.inlet_velocity" and case == "csm3":
+            continue  # no flow in CSM3
+        cmd += ["--set", f"{k}={_value(v)}"]
+    t0 = time.perf_counter()
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    summary = json.loads((folder / "summary.json").read_text()) if (
+        folder / "summary.json").exists() else {}
+    row = {"case": case, "run": label, "overrides": sets, "exit": done.returncode,
+           "wall_s": wall, "status": summary.get("status"), "reason": summary.get("reason"),
+           "dofs": summary.get("dofs"), "steps": summary.get("steps"),
+           "solve_s": summary.get("solve_time_s"),
+           "solve_per_simulated_s": summary.get("solve_time_per_simulated_s"),
+           "mean_newton": summary.get("mean_newton_iterations"),
+           "peak_memory_mb": summary.get("peak_memory_mb"), "quantities": {}}
+    for q, (mean, amplitude, frequency) in TUREK_HRON_UNSTEADY[case].items():
+        p = (summary.get("periodic") or {}).get(q)
+        if p is None:
+            row["quantities"][q] = None
+            continue
+        # A mean near zero (the lifts') is compared on the scale of the amplitude.
+        scale = abs(mean) if abs(mean) > 0.1 * amplitude else amplitude
+        row["quantities"][q] = {
+            **p, "mean_error": (p["mean"] - mean) / scale,
+            "mean_error_of": "mean" if scale == abs(mean) else "amplitude",
+            "amplitude_error": (p["amplitude"] - amplitude) / amplitude,
+            "frequency_error": (p["frequency"] - frequency) / frequency}
+    return row
+
+
+def table(rows: list[dict]) -> str:
+    lines = ["| case | run | dofs | steps | quantity | mean (err) | amplitude (err) | "
+             "frequency Hz (err) | solve s / simulated s | peak MB |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        for q, v in r["quantities"].items():
+            if v is None:
+                cells = "not periodic | | "
+            else:
+                cells = (f"{v['mean']:.5g} ({v['mean_error']:+.2%}"
+                         f"{' of amp.' if v['mean_error_of'] == 'amplitude' else ''}) | "
+                         f"{v['amplitude']:.5g} ({v['amplitude_error']:+.2%}) | "
+                         f"{v['frequency']:.4f} ({v['frequency_error']:+.2%})")
+            cost = r["solve_per_simulated_s"]
+            lines.append(f"| {r['case']} | {r['run']} | {r['dofs']} | {r['steps']} | {q} | "
+                         f"{cells} | {cost:.0f} | {r['peak_memory_mb']:.0f} |"
+                         if cost is not None and r["peak_memory_mb"] is not None else
+                         f"| {r['case']} | {r['run']} | {r['dofs']} | {r['steps']} | {q} | "
+                         f"{cells} | {r['status']} | |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", default="", help="comma-separated cases (default: all)")
+    ap.add_argument("--smoke", action="store_true", help="a few steps of each case")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "transient")
+    args = ap.parse_args(argv)
+    cases = [c for c in args.only.split(",") if c] or list(CASES)
+    unknown = [c for c in cases if c not in CASES]
+    if unknown:
+        ap.error(f"--only: unknown case {unknown[0]!r} (one of {', '.join(CASES)})")
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / "transient.json"
+    rows = [] if args.smoke or not path.exists() else json.loads(path.read_text())["rows"]
+    for case in cases:
+        _, end, runs = CASES[case]
+        for label, overrides in runs[:1] if args.smoke else runs:
+            if args.smoke:
+                end, overrides = SMOKE["time.end"], {**SMOKE}
+            row = run_case(case, label, overrides, end, args.out)
+            rows = [r for r in rows if (r["case"], r["run"]) != (case, label)] + [row]
+            path.write_text(json.dumps({"rows": rows}, indent=1) + "\n")
+            print(f"{case} / {label}: {row['status']} in {row['wall_s']:.0f} s", flush=True)
+    print(table(rows))
+    return 0 if all(r["status"] == "done" for r in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
