@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import subprocess
 import sys
@@ -72,7 +73,9 @@ def run_case(case: str, label: str, overrides: dict, end: float, out: Path) -> d
             continue  # no flow in CSM3
         cmd += ["--set", f"{k}={_value(v)}"]
     t0 = time.perf_counter()
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    # One core: the targets are per core, and threads would contend with other runs.
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     summary = json.loads((folder / "summary.json").read_text()) if (
         folder / "summary.json").exists() else {}
@@ -124,6 +127,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", default="", help="comma-separated cases (default: all)")
     ap.add_argument("--smoke", action="store_true", help="a few steps of each case")
+    ap.add_argument("--demo-only", action="store_true",
+                    help="only each case's demo mesh and step (the headline row)")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "transient")
     args = ap.parse_args(argv)
     cases = [c for c in args.only.split(",") if c] or list(CASES)
@@ -135,7 +140,7 @@ def main(argv=None) -> int:
     rows = [] if args.smoke or not path.exists() else json.loads(path.read_text())["rows"]
     for case in cases:
         _, end, runs = CASES[case]
-        for label, overrides in runs[:1] if args.smoke else runs:
+        for label, overrides in runs[:1] if args.smoke or args.demo_only else runs:
             if args.smoke:
                 end, overrides = SMOKE["time.end"], {**SMOKE}
             row = run_case(case, label, overrides, end, args.out)

@@ -6,9 +6,10 @@ drives (mass conservation of the moving mesh).
     scripts/fsi-env python benchmarks/valve_step.py [--smoke] [--out results/valve_step]
     make valve-step
 
-Response time t63: when the membrane's largest deflection has made 1 - 1/e of its way from
-the steady value at 0 kPa to the one at 8 kPa (interpolated between steps). Estimate: the
-inflow is held, so the displaced liquid leaves downstream through the rigid channel, of
+Response time t63: when the volume the membrane displaces (per unit depth: the extra outflow
+over the held inflow, integrated in time) has made 1 - 1/e of its way from the steady state at
+0 kPa to the one at 8 kPa (interpolated between steps); also t63 of the largest deflection.
+Estimate: the inflow is held, so the displaced liquid leaves downstream through the rigid channel, of
 resistance R = 12 eta (Ld + L/2) / H^3 (per unit depth, from the membrane's middle); the
 membrane's compliance C = (V(8 kPa) - V(0)) / 8 kPa, V the area between the deflected and the
 flat membrane (from the steady profiles). For a linear membrane the deflection would relax as
@@ -89,11 +90,16 @@ def main(argv=None) -> int:
         series = rows_of(folder / "transient" / "timeseries.csv")
         t, d = series["time"], series["max_deflection"]
         q_in = scene.fluid.inlet_velocity * g.H
-        displaced = float(np.trapezoid(series["flow_rate"] - q_in, t))
+        swept = np.concatenate([[0.0], np.cumsum(np.diff(t) * 0.5 * (
+            series["flow_rate"][1:] + series["flow_rate"][:-1] - 2 * q_in))])
+        displaced = float(swept[-1])
         a, b = ends[0]["max_deflection"], ends[1]["max_deflection"]
+        reached = lambda y, lo, hi: y.max() >= lo + 0.7 * (hi - lo)  # noqa: E731
         row = {"run": label, "dofs": run["dofs"], "steps": run["steps"],
                "status": run["status"], "solve_s": run["solve_time_s"],
-               "t63_s": t63(t, d, a, b) if d.max() >= a + 0.7 * (b - a) else None,
+               "t63_s": t63(t, swept, 0.0, V[1] - V[0]) if reached(swept, 0.0, V[1] - V[0])
+               else None,
+               "t63_deflection_s": t63(t, d, a, b) if reached(d, a, b) else None,
                "final_deflection_m": float(d[-1]), "steady_deflection_m": b,
                "final_vs_steady": float(d[-1] - a) / (b - a) if b != a else None,
                "compliance_m2_per_Pa": compliance, "resistance_Pa_s_per_m2": resistance,
@@ -105,17 +111,18 @@ def main(argv=None) -> int:
         print(json.dumps(row), flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "valve_step.json").write_text(json.dumps({"rows": rows}, indent=1) + "\n")
-    print("| run | dofs | steps | t63 [ms] | C R [ms] | t63 / CR | outflow volume / membrane's "
-          "| end / steady |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| run | dofs | steps | t63 [ms] | t63 deflection [ms] | C R [ms] | t63 / CR | "
+          "outflow volume / membrane's | end / steady |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         ratio = (r["displaced_by_outflow_m2"] / r["displaced_by_membrane_m2"]
                  if r["displaced_by_membrane_m2"] else float("nan"))
         t63_ms = r["t63_s"] * 1e3 if r["t63_s"] else float("nan")
-        print(f"| {r['run']} | {r['dofs']} | {r['steps']} | {t63_ms:.4f} | "
+        t63d = r["t63_deflection_s"] * 1e3 if r["t63_deflection_s"] else float("nan")
+        print(f"| {r['run']} | {r['dofs']} | {r['steps']} | {t63_ms:.4f} | {t63d:.4f} | "
               f"{r['squeeze_film_time_s'] * 1e3:.4f} | "
               f"{t63_ms / (r['squeeze_film_time_s'] * 1e3):.3f} | {ratio:.5f} | "
-              f"{r['final_vs_steady'] if r['final_vs_steady'] is not None else float('nan'):.5f} |")
+              f"{r['final_vs_steady'] if r['final_vs_steady'] is not None else np.nan:.5f} |")
     return 0
 
 

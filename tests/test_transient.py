@@ -34,7 +34,7 @@ def tip_at(scene, out) -> float:
 
 def test_histories_follow_time(tmp_path):
     assert parse("k", "constant").at(3.0, 5.0) == 5.0
-    assert parse("k", "step 1").at(0.5, 5.0) == 0.0 and parse("k", "step 1").at(1.0, 5.0) == 5.0
+    assert parse("k", "step 1").at(1.0, 5.0) == 0.0 and parse("k", "step 1").at(1.01, 5.0) == 5.0
     assert parse("k", "ramp 2").at(0.5, 8.0) == pytest.approx(2.0)
     assert parse("k", "ramp 2").at(3.0, 8.0) == 8.0
     assert parse("k", "smooth-ramp 2").at(1.0, 2.0) == pytest.approx(1.0)
@@ -263,3 +263,33 @@ def test_fsi3_steps_agree_on_one_and_two_ranks(shared_tmp):
     assert abs(results[1]["displacement_A_y"]) > 0 and results[1]["drag"] > 0
     for key in ("drag", "lift", "displacement_A_x", "displacement_A_y", "flow_rate"):
         assert results[2][key] == pytest.approx(results[1][key], rel=1e-8), key
+
+
+def test_valve_step_conserves_the_displaced_volume(shared_tmp):
+    """The valve switched on (coarse): the liquid that leaves beyond the held inflow is the
+    volume the membrane moved in by, to the time step's accuracy (the moving mesh's fluid
+    volume is kept): the mismatch falls from 2.1 % to 0.28 % as dt halves (measured)."""
+    valve = ROOT / "demos" / "valve_step.toml"
+    coarse = ["mesh.membrane_cells=1", "mesh.fluid_cells=1", "time.end=0.02"]
+    at_rest = ["time.end=0", "time.step=0", 'time.initial="rest"',
+               'time.external_pressure="constant"', "load.external_pressure=0",
+               'solver.error_estimate="off"']
+    run(load_scene(valve, coarse + at_rest), shared_tmp / "before", write_fields=False)
+
+    def area(folder):
+        d = np.loadtxt(folder / "profile.csv", delimiter=",", skiprows=1)
+        return np.trapezoid(d[:, 1], d[:, 0])
+
+    mismatch = {}
+    for dt in (1e-3, 5e-4):
+        scene = load_scene(valve, coarse + [f"time.step={dt}"])
+        out = shared_tmp / f"valve{dt}"
+        run(scene, out, write_fields=False)
+        d = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
+        inflow = scene.fluid.inlet_velocity * scene.geometry.H
+        outflow = np.trapezoid(d["flow_rate"] - inflow, d["time"])
+        moved = area(out) - area(shared_tmp / "before")
+        assert moved > 0
+        mismatch[dt] = abs(outflow / moved - 1)
+    assert mismatch[5e-4] < 0.01
+    assert mismatch[5e-4] < 0.25 * mismatch[1e-3]

@@ -30,5 +30,6 @@ from fsi.scene.sections import (
 __all__ = [
     "CONTINUABLE", "SECTIONS", "TIME_DEPENDENT", "Fluid", "Geometry", "Load", "Mesh", "Scene",
     "SceneError", "Solver", "Sweep", "Time", "Wall", "apply_overrides", "at_sweep_value",
-    "describe_keys", "from_dict", "load", "numeric_keys", "parse_override", "split_key", "sweep_value",
+    "describe_keys", "from_dict", "load", "numeric_keys", "parse_override", "split_key",
+    "sweep_value",
 ]

@@ -35,7 +35,7 @@ class History:
         if self.shape == "constant":
             return value
         if self.shape == "step":
-            return value if t >= self.args[0] else 0.0
+            return value if t > self.args[0] else 0.0
         if self.shape == "ramp":
             return value * min(t / self.args[0], 1.0)
         if self.shape == "smooth-ramp":

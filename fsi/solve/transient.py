@@ -23,7 +23,7 @@ log = logging.getLogger(__name__)
 
 # Milne's factor of BDF2 with a quadratic predictor (see the module's text).
 MILNE = 2.0 / 11.0
-# Adaptive steps change by at most these factors, with a safety margin on the estimate.
+# Steps change by at most these factors (adaptive: with a safety margin on the estimate).
 GROW, SHRINK, SAFETY = 2.0, 0.25, 0.9
 # A last step shorter than this fraction of the step is merged into the one before it.
 SLIVER = 1e-3
@@ -127,7 +127,8 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
                     f"{retries} step halvings (dt = {dt * scales.time:.3g} s)",
                     clock.time * scales.time, report)
             retries += 1
-            dt *= 0.5 if error is None else max(SHRINK, SAFETY * (tc.tolerance / error) ** (1 / 3))
+            dt *= 0.5 if error is None else max(SHRINK,
+                                                SAFETY * (tc.tolerance / error) ** (1 / 3))
             log.debug("t = %.6g s: %s; step cut to %.3g s", clock.time * scales.time, why,
                       dt * scales.time)
         clock.older, clock.older_step = before.copy(), clock.last_step
@@ -139,7 +140,9 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
             step = dt * min(GROW, max(SHRINK, SAFETY * (tc.tolerance / max(error, 1e-300))
                                       ** (1 / 3)))
         elif not tc.adaptive:
-            step = tc.step / scales.time  # a halved step goes back to the scene's
+            # A halved step grows back to the scene's, doubling at most: BDF2 is zero-stable
+            # only while a step is less than 1 + sqrt(2) times the one before.
+            step = min(tc.step / scales.time, GROW * dt)
         if on_step is not None:
             on_step(clock, report)
     return clock
