@@ -40,12 +40,14 @@ CASES = {
         ("dt 0.0025", {"time.step": 0.0025}),
     ]),
     "cfd3": ("turek_cfd3.toml", 8.0, [
-        ("demo: 8 cells, dt 0.005", {}),
-        ("4 cells", {"mesh.membrane_cells": 4}),
-        ("dt 0.0025", {"time.step": 0.0025}),
+        ("demo: 16 cells, 20 across, dt 0.0025", {}),
+        ("8 cells, 10 across, dt 0.005", {"mesh.membrane_cells": 8, "mesh.fluid_cells": 10,
+                                          "time.step": 0.005}),
+        ("dt 0.005", {"time.step": 0.005}),
     ]),
     "fsi3": ("turek_fsi3.toml", 8.0, [
         ("demo: 8 cells, dt 0.002", {}),
+        ("stiffening 1", {"solver.stiffening": 1.0}),
         ("4 cells", {"mesh.membrane_cells": 4}),
         ("dt 0.001", {"time.step": 0.001}),
     ]),
@@ -129,6 +131,7 @@ def main(argv=None) -> int:
     ap.add_argument("--smoke", action="store_true", help="a few steps of each case")
     ap.add_argument("--demo-only", action="store_true",
                     help="only each case's demo mesh and step (the headline row)")
+    ap.add_argument("--run", default="", help="only the runs whose label contains this")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "transient")
     args = ap.parse_args(argv)
     cases = [c for c in args.only.split(",") if c] or list(CASES)
@@ -140,7 +143,8 @@ def main(argv=None) -> int:
     rows = [] if args.smoke or not path.exists() else json.loads(path.read_text())["rows"]
     for case in cases:
         _, end, runs = CASES[case]
-        for label, overrides in runs[:1] if args.smoke or args.demo_only else runs:
+        chosen = runs[:1] if args.smoke or args.demo_only else runs
+        for label, overrides in [r for r in chosen if args.run in r[0]]:
             if args.smoke:
                 end, overrides = SMOKE["time.end"], {**SMOKE}
             row = run_case(case, label, overrides, end, args.out)

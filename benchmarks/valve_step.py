@@ -9,10 +9,10 @@ drives (mass conservation of the moving mesh).
 Response time t63: when the volume the membrane displaces (per unit depth: the extra outflow
 over the held inflow, integrated in time) has made 1 - 1/e of its way from the steady state at
 0 kPa to the one at 8 kPa (interpolated between steps); also t63 of the largest deflection.
-Estimate: the inflow is held, so the displaced liquid leaves downstream through the rigid channel, of
-resistance R = 12 eta (Ld + L/2) / H^3 (per unit depth, from the membrane's middle); the
-membrane's compliance C = (V(8 kPa) - V(0)) / 8 kPa, V the area between the deflected and the
-flat membrane (from the steady profiles). For a linear membrane the deflection would relax as
+Estimate: the inflow is held, so the displaced liquid leaves downstream through the rigid
+channel, of resistance R = 12 eta (Ld + L/2) / H^3 (per unit depth, from the membrane's
+middle); the membrane's compliance C = (V(8 kPa) - V(0)) / 8 kPa, V the area between the
+deflected and the flat membrane (from the steady profiles). For a linear membrane the deflection would relax as
 exp(-t / (C R)).
 """
 

@@ -105,3 +105,21 @@ def test_shallow_channel_smoke(tmp_path):
     text = docs.read_text()
     assert "old" not in text and "### Δp–Q, flow-controlled" in text
     assert (tmp_path / "out" / "shallow.png").stat().st_size > 0
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
+def test_transient_and_valve_step_smoke(tmp_path):
+    """A few steps of each Turek-Hron unsteady case, and the valve step's chain (steady ends,
+    compliance, transient, outflow): the rows are written and complete."""
+    bench = load_script(ROOT / "benchmarks" / "transient.py")
+    assert bench.main(["--smoke", "--out", str(tmp_path / "t")]) == 0
+    rows = json.loads((tmp_path / "t" / "transient.json").read_text())["rows"]
+    assert [r["case"] for r in rows] == ["csm3", "cfd3", "fsi3", "fsi2"]
+    for r in rows:
+        assert r["status"] == "done" and r["steps"] == 4 and r["peak_memory_mb"] > 0
+        assert set(r["quantities"]) == set(bench.TUREK_HRON_UNSTEADY[r["case"]])
+    valve = load_script(ROOT / "benchmarks" / "valve_step.py")
+    assert valve.main(["--smoke", "--out", str(tmp_path / "v")]) == 0
+    row = json.loads((tmp_path / "v" / "valve_step.json").read_text())["rows"][0]
+    assert row["status"] == "done" and row["compliance_m2_per_Pa"] > 0
+    assert row["squeeze_film_time_s"] > 0 and row["displaced_by_outflow_m2"] > 0

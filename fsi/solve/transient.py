@@ -25,6 +25,8 @@ log = logging.getLogger(__name__)
 MILNE = 2.0 / 11.0
 # Steps change by at most these factors (adaptive: with a safety margin on the estimate).
 GROW, SHRINK, SAFETY = 2.0, 0.25, 0.9
+# Below this min det F of the mesh map, a failed step is put down to the mesh folding.
+FOLDING = 0.01
 # A last step shorter than this fraction of the step is merged into the one before it.
 SLIVER = 1e-3
 
@@ -124,7 +126,7 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
                 disc.state.x.scatter_forward()
                 raise TransientError(
                     f"time step failed at t = {clock.time * scales.time:.6g} s ({why}) after "
-                    f"{retries} step halvings (dt = {dt * scales.time:.3g} s)",
+                    f"{retries} step halvings (dt = {dt * scales.time:.3g} s){_folding(problem)}",
                     clock.time * scales.time, report)
             retries += 1
             dt *= 0.5 if error is None else max(SHRINK,
@@ -184,6 +186,17 @@ def _local_error(x, predicted, watched, comm) -> float:
     size = np.max(np.abs(x[watched]), initial=0.0)
     diff, size = (comm.allreduce(v, op=MPI.MAX) for v in (diff, size))
     return MILNE * diff / size if size > 0 else 0.0
+
+
+def _folding(problem) -> str:
+    """Why Newton could not go on, where the mesh motion is the cause: the last state's fluid
+    cells nearly inverted (Newton's steps are then cut to keep them valid)."""
+    min_det = problem.min_jacobian
+    worst = min_det() if min_det is not None else 1.0
+    if worst >= FOLDING:
+        return ""
+    return (f"; the fluid mesh is nearly folded (min det F = {worst:.2g}): a stiffer mesh "
+            "motion near the wall (solver.stiffening = 1) or finer cells there")
 
 
 def _valid(problem) -> bool:
