@@ -47,7 +47,7 @@ CASES = {
     ]),
     "fsi3": ("turek_fsi3.toml", 8.0, [
         ("demo: 8 cells, dt 0.002", {}),
-        ("stiffening 1", {"solver.stiffening": 1.0}),
+        ("no stiffening", {"solver.stiffening": 0.0}),
         ("4 cells", {"mesh.membrane_cells": 4}),
         ("dt 0.001", {"time.step": 0.001}),
     ]),

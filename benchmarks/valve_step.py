@@ -8,11 +8,13 @@ drives (mass conservation of the moving mesh).
 
 Response time t63: when the volume the membrane displaces (per unit depth: the extra outflow
 over the held inflow, integrated in time) has made 1 - 1/e of its way from the steady state at
-0 kPa to the one at 8 kPa (interpolated between steps); also t63 of the largest deflection.
+0 kPa to its end value (interpolated between steps); also t63 of the largest deflection, from
+its steady value at 0 kPa to the one at 8 kPa.
 Estimate: the inflow is held, so the displaced liquid leaves downstream through the rigid
 channel, of resistance R = 12 eta (Ld + L/2) / H^3 (per unit depth, from the membrane's
-middle); the membrane's compliance C = (V(8 kPa) - V(0)) / 8 kPa, V the area between the
-deflected and the flat membrane (from the steady profiles). For a linear membrane the deflection would relax as
+middle); the membrane's compliance C = (V(end) - V(0)) / 8 kPa, V the volume the membrane
+has pushed out of the fluid's domain (summary key displaced_volume: the integral of 1 - J over
+the fluid cells). For a linear membrane the deflection would relax as
 exp(-t / (C R)).
 """
 
@@ -40,11 +42,6 @@ def fsi_run(out: Path, sets: dict) -> dict:
         cmd += ["--set", f"{k}={json.dumps(v) if isinstance(v, str) else repr(v)}"]
     subprocess.run(cmd, check=True)
     return json.loads((out / "summary.json").read_text())
-
-
-def area(profile: Path) -> float:
-    data = np.loadtxt(profile, delimiter=",", skiprows=1, ndmin=2)
-    return float(np.trapezoid(data[:, 1], data[:, 0]))
 
 
 def rows_of(path: Path) -> dict:
@@ -83,29 +80,32 @@ def main(argv=None) -> int:
                                                       "load.external_pressure": p,
                                                       "solver.error_estimate": "off"})
                 for p in (0.0, scene.load.external_pressure)]
-        V = [area(folder / f"steady_{int(p)}" / "profile.csv")
-             for p in (0.0, scene.load.external_pressure)]
-        compliance = (V[1] - V[0]) / scene.load.external_pressure
         run = fsi_run(folder / "transient", sets)
         series = rows_of(folder / "transient" / "timeseries.csv")
         t, d = series["time"], series["max_deflection"]
-        q_in = scene.fluid.inlet_velocity * g.H
-        swept = np.concatenate([[0.0], np.cumsum(np.diff(t) * 0.5 * (
-            series["flow_rate"][1:] + series["flow_rate"][:-1] - 2 * q_in))])
+        q = series["flow_rate"] - scene.fluid.inlet_velocity * g.H
+        # Integrated as the scheme steps: backward Euler's rectangle over the first step
+        # (the flow jumps there), the trapezoid after it.
+        swept = np.concatenate([[0.0], q[1] * (t[1] - t[0]) + np.concatenate(
+            [[0.0], np.cumsum(np.diff(t[1:]) * 0.5 * (q[2:] + q[1:-1]))])])
         displaced = float(swept[-1])
+        pushed = series["displaced_volume"] - series["displaced_volume"][0]
+        # The membrane's secant compliance, from the volume it has pushed out at the end
+        # (where the deflection is within 2e-4 of the steady one at 8 kPa).
+        compliance = float(pushed[-1]) / scene.load.external_pressure
         a, b = ends[0]["max_deflection"], ends[1]["max_deflection"]
         reached = lambda y, lo, hi: y.max() >= lo + 0.7 * (hi - lo)  # noqa: E731
         row = {"run": label, "dofs": run["dofs"], "steps": run["steps"],
                "status": run["status"], "solve_s": run["solve_time_s"],
-               "t63_s": t63(t, swept, 0.0, V[1] - V[0]) if reached(swept, 0.0, V[1] - V[0])
+               "t63_s": t63(t, swept, 0.0, pushed[-1]) if reached(swept, 0.0, pushed[-1])
                else None,
                "t63_deflection_s": t63(t, d, a, b) if reached(d, a, b) else None,
                "final_deflection_m": float(d[-1]), "steady_deflection_m": b,
                "final_vs_steady": float(d[-1] - a) / (b - a) if b != a else None,
                "compliance_m2_per_Pa": compliance, "resistance_Pa_s_per_m2": resistance,
                "squeeze_film_time_s": compliance * resistance,
-               "displaced_by_outflow_m2": displaced, "displaced_by_membrane_m2":
-               area_at_end(folder / "transient") - V[0] if not args.smoke else None,
+               "displaced_by_outflow_m2": displaced,
+               "displaced_by_membrane_m2": float(pushed[-1]),
                "wall_s": time.perf_counter() - t0}
         rows.append(row)
         print(json.dumps(row), flush=True)
@@ -125,9 +125,6 @@ def main(argv=None) -> int:
               f"{r['final_vs_steady'] if r['final_vs_steady'] is not None else np.nan:.5f} |")
     return 0
 
-
-def area_at_end(folder: Path) -> float:
-    return area(folder / "profile.csv")
 
 
 if __name__ == "__main__":

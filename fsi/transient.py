@@ -14,7 +14,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from fsi import checkpoint
-from fsi.report.observables import membrane_profile, observables
+from fsi.report.observables import displaced_volume, membrane_profile, observables
 from fsi.report.output import FieldSeries, Results, scene_toml
 from fsi.report.periodic import periodic
 from fsi.report.plots import plot_results
@@ -27,10 +27,10 @@ from fsi.solve.transient import Clock, TransientError, initial_state, integrate
 log = logging.getLogger(__name__)
 
 # The columns of timeseries.csv (after time, step and Newton iterations), as the scene has them.
-QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "flow_rate", "drag", "lift",
-              "displacement_A_x", "displacement_A_y", "min_mesh_jacobian")
+QUANTITIES = ("max_deflection", "min_gap", "displaced_volume", "pressure_drop", "flow_rate",
+              "drag", "lift", "displacement_A_x", "displacement_A_y", "min_mesh_jacobian")
 # Quantities whose periodic state summary.json reports.
-PERIODIC = ("max_deflection", "pressure_drop", "flow_rate", "drag", "lift",
+PERIODIC = ("max_deflection", "displaced_volume", "pressure_drop", "flow_rate", "drag", "lift",
             "displacement_A_x", "displacement_A_y")
 # Log a line every this fraction of the run's time.
 LOG_EVERY = 0.05
@@ -42,6 +42,9 @@ class TransientFailed(RuntimeError):
 
 def row_of(disc, t: float, dt: float, iterations: int) -> dict:
     obs = observables(disc)
+    pushed = displaced_volume(disc)  # what the moving wall has pushed out of the fluid
+    if pushed is not None:
+        obs["displaced_volume"] = pushed
     keep = [k for k in QUANTITIES if k in obs]
     if not disc.physics.fluid:  # the fluid at rest: no drop, no flow
         keep = [k for k in keep if k not in ("pressure_drop", "flow_rate")]

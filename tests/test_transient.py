@@ -267,29 +267,22 @@ def test_fsi3_steps_agree_on_one_and_two_ranks(shared_tmp):
 
 def test_valve_step_conserves_the_displaced_volume(shared_tmp):
     """The valve switched on (coarse): the liquid that leaves beyond the held inflow is the
-    volume the membrane moved in by, to the time step's accuracy (the moving mesh's fluid
-    volume is kept): the mismatch falls from 2.1 % to 0.28 % as dt halves (measured)."""
+    volume the membrane pushed out of the fluid's domain, to second order in the step (the
+    moving mesh keeps the fluid's volume). The outflow is integrated as the scheme does:
+    backward Euler's rectangle over the first step (the load switched on makes the flow jump
+    there), the trapezoid after it. Measured: 7.9e-4 and 1.8e-4."""
     valve = ROOT / "demos" / "valve_step.toml"
     coarse = ["mesh.membrane_cells=1", "mesh.fluid_cells=1", "time.end=0.02"]
-    at_rest = ["time.end=0", "time.step=0", 'time.initial="rest"',
-               'time.external_pressure="constant"', "load.external_pressure=0",
-               'solver.error_estimate="off"']
-    run(load_scene(valve, coarse + at_rest), shared_tmp / "before", write_fields=False)
-
-    def area(folder):
-        d = np.loadtxt(folder / "profile.csv", delimiter=",", skiprows=1)
-        return np.trapezoid(d[:, 1], d[:, 0])
-
     mismatch = {}
     for dt in (1e-3, 5e-4):
         scene = load_scene(valve, coarse + [f"time.step={dt}"])
         out = shared_tmp / f"valve{dt}"
         run(scene, out, write_fields=False)
         d = np.genfromtxt(out / "timeseries.csv", delimiter=",", names=True)
-        inflow = scene.fluid.inlet_velocity * scene.geometry.H
-        outflow = np.trapezoid(d["flow_rate"] - inflow, d["time"])
-        moved = area(out) - area(shared_tmp / "before")
+        t, q = d["time"], d["flow_rate"] - scene.fluid.inlet_velocity * scene.geometry.H
+        outflow = q[1] * (t[1] - t[0]) + np.trapezoid(q[1:], t[1:])
+        moved = d["displaced_volume"][-1] - d["displaced_volume"][0]
         assert moved > 0
         mismatch[dt] = abs(outflow / moved - 1)
-    assert mismatch[5e-4] < 0.01
-    assert mismatch[5e-4] < 0.25 * mismatch[1e-3]
+    assert mismatch[5e-4] < 1e-3
+    assert mismatch[5e-4] < 0.35 * mismatch[1e-3]  # order > 1.5

@@ -158,6 +158,23 @@ def flow_rate(disc: Discretisation) -> float:
     return q * disc.scales.velocity * disc.scales.length
 
 
+def displaced_volume(disc: Discretisation) -> float | None:
+    """How much the fluid's domain has shrunk from its rest shape, int (1 - J) dX over the
+    fluid cells: exact for the discrete mesh map (m^2 per unit depth in a plane device, m^3 in
+    3D with both halves when one is meshed); what a valve's membrane has pushed out. None
+    without a moving fluid mesh."""
+    if (disc.displacement is None or disc.parts.get("velocity") is None
+            or Marker.FLUID not in disc.mesh.cell_tags.values):
+        return None
+    msh = disc.mesh.mesh
+    dx = ufl.Measure("dx", domain=msh, subdomain_data=disc.mesh.cell_tags)
+    F = ufl.Identity(msh.geometry.dim) + ufl.grad(disc.displacement)
+    shrink = _integral(disc, "fluid_shrink", lambda: (1.0 - ufl.det(F)) * dx(Marker.FLUID))
+    if msh.geometry.dim == 3 and disc.domain.half_width:
+        shrink *= 2.0
+    return shrink * disc.scales.length ** msh.geometry.dim
+
+
 def observables(disc: Discretisation) -> dict:
     out = {}
     if disc.domain.profile:
