@@ -12,8 +12,8 @@
 # # Turek & Hron FSI3 in time
 #
 # `demos/turek_fsi3.toml`: the elastic flag behind the cylinder at a mean inflow of 2 m/s,
-# ramped smoothly over the first 2 s, oscillates by itself. The whole run to 10 s takes tens of
-# minutes on one core (`make transient`, docs/transient.md); this notebook draws the time
+# ramped smoothly over the first 2 s, oscillates by itself. The whole run to 8 s takes about
+# 50 minutes on one core (`make transient`, docs/transient.md); this notebook draws the time
 # series that benchmark stored, with the published mean ± amplitude, and runs the first steps
 # itself. Generated from `demos/notebook_transient.py`; `FSI_COARSE=1` for a coarse mesh and a
 # few steps.
@@ -34,8 +34,10 @@ COARSE = os.environ.get("FSI_COARSE") == "1"
 stored = ROOT / "docs" / "transient" / "fsi3_timeseries.csv"
 
 # %% [markdown]
-# The stored series (the benchmark's demo mesh and step), its last period against the
-# published values:
+# The stored series (the benchmark's demo mesh, 8 cells across the flag, and dt = 0.002 s),
+# its last period against the published values. This mesh is coarse for FSI3: the
+# oscillation's amplitudes come out 4-20 % large and its frequencies 1.3-1.4 % off
+# (docs/transient.md); the dashed lines are the published mean ± amplitude.
 
 # %%
 series = np.genfromtxt(stored, delimiter=",", names=True)
