@@ -9,6 +9,7 @@ import logging
 import time
 from dataclasses import dataclass, field
 
+from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
@@ -277,10 +278,10 @@ def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport
     rest = problem.assemble_residual(problem.b.duplicate())
     atol = max(s.atol, s.rtol * rest.norm())
     rest.destroy()
-    if callable(initial):  # it fills the state itself (the reduced model's guess)
-        initial(solver.disc)
-    else:
+    if isinstance(initial, fem.Function):  # a state on another mesh (callable too: UFL)
         interpolate_state(solver.disc.state, initial)
+    else:  # it fills the state itself (the reduced model's guess)
+        initial(solver.disc)
     # A good start converges in a few iterations; one that needs more is left for the ramp.
     problem.set_tolerances(rtol=0.0, atol=atol,
                            max_it=min(s.max_iterations, CARRIED_MAX_ITERATIONS))
