@@ -66,7 +66,7 @@ channel-3d: setup
 shallow: setup
 	$(ENV) python benchmarks/shallow_channel.py --out results/shallow --docs docs/shallow_channel.md
 
-# Turek & Hron's unsteady cases CSM3, CFD3, FSI3, FSI2 on two meshes and two steps (~2 h on one
+# Turek & Hron's unsteady cases CSM3, CFD3, FSI3, FSI2 on two meshes and two steps (3-4 h on one
 # core: FSI3 and FSI2 are most of it); rows added to results/transient/transient.json.
 transient: setup
 	$(ENV) python benchmarks/transient.py --out results/transient
