@@ -23,7 +23,7 @@ from fsi.report import lines
 from fsi.report.observables import headline, membrane_profile, observables
 from fsi.report.output import Results, scene_toml
 from fsi.report.plots import plot_results
-from fsi.scene import CONTINUABLE, Scene, SceneError, at_sweep_value
+from fsi.scene import CONTINUABLE, Scene, SceneError, at_sweep_value, check_resumable
 from fsi.scene import load as load_file
 from fsi.solve import build, solve_scene
 from fsi.solve.continuation import ContinuationError
@@ -257,10 +257,7 @@ def completed_rows(scene: Scene, out_dir: Path) -> list[dict]:
     """The sweep values an interrupted run of this scene finished (read from sweep.csv)."""
     from fsi.report.plots import read_rows
 
-    if not (out_dir / "scene.toml").exists():
-        raise SceneError(f"--resume '{out_dir}': no run to resume there (no scene.toml)")
-    if load_file(out_dir / "scene.toml") != scene:
-        raise SceneError(f"--resume '{out_dir}': the scene differs from the one run there")
+    check_resumable(scene, out_dir)
     if not scene.sweep.parameter or not (out_dir / "sweep.csv").exists():
         return []
     rows = read_rows(out_dir / "sweep.csv")

@@ -18,8 +18,7 @@ from fsi.report.observables import displaced_volume, membrane_profile, observabl
 from fsi.report.output import FieldSeries, Results, scene_toml
 from fsi.report.periodic import periodic
 from fsi.report.plots import plot_results
-from fsi.scene import Scene, SceneError
-from fsi.scene import load as load_file
+from fsi.scene import Scene, SceneError, check_resumable
 from fsi.solve import build, solve_scene
 from fsi.solve.continuation import ContinuationError
 from fsi.solve.transient import Clock, TransientError, initial_state, integrate
@@ -72,7 +71,7 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         initial_state(solver, lambda: solve_scene(solver))
         totals["solve"] += time.perf_counter() - t0
         clock, rows = Clock(), [row_of(disc, 0.0, 0.0, 0)]
-    _write_series(results, rows)
+    results.write_rows("timeseries.csv", rows)
     every = scene.time.output_every
     name = "fields.bp" if clock.steps == 0 else f"fields_{clock.steps:06d}.bp"
     series = FieldSeries(out_dir / name, disc) if write_fields else None
@@ -148,10 +147,6 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     return final
 
 
-def _write_series(results: Results, rows: list[dict]) -> None:
-    results.write_rows("timeseries.csv", rows)
-
-
 def _finish(series, results: Results, comm, disc) -> None:
     """Close the field series, write the membrane's last profile and draw the pictures."""
     if series is not None:
@@ -165,10 +160,7 @@ def _finish(series, results: Results, comm, disc) -> None:
 
 
 def _check_resume(scene: Scene, out_dir: Path) -> None:
-    if not (out_dir / "scene.toml").exists():
-        raise SceneError(f"--resume '{out_dir}': no run to resume there (no scene.toml)")
-    if load_file(out_dir / "scene.toml") != scene:
-        raise SceneError(f"--resume '{out_dir}': the scene differs from the one run there")
+    check_resumable(scene, out_dir)
     if checkpoint.where(out_dir) is None:
         raise SceneError(f"--resume '{out_dir}': no checkpoint there (time.checkpoint_every "
                          "= 0, or the run stopped before its first)")

@@ -5,6 +5,7 @@ from fsi.scene.model import (
     Scene,
     apply_overrides,
     at_sweep_value,
+    check_resumable,
     describe_keys,
     from_dict,
     load,
@@ -30,6 +31,6 @@ from fsi.scene.sections import (
 __all__ = [
     "CONTINUABLE", "SECTIONS", "TIME_DEPENDENT", "Fluid", "Geometry", "Load", "Mesh", "Scene",
     "SceneError", "Solver", "Sweep", "Time", "Wall", "apply_overrides", "at_sweep_value",
-    "describe_keys", "from_dict", "load", "numeric_keys", "parse_override", "split_key",
-    "sweep_value",
+    "check_resumable", "describe_keys", "from_dict", "load", "numeric_keys", "parse_override",
+    "split_key", "sweep_value",
 ]

@@ -270,6 +270,14 @@ def load(path: str | Path, overrides: list[str] = ()) -> Scene:
     return modulus_from_indentation(scene, path.parent)
 
 
+def check_resumable(scene: Scene, out_dir: Path) -> None:
+    """SceneError unless out_dir holds a run of this very scene (what --resume continues)."""
+    if not (Path(out_dir) / "scene.toml").exists():
+        raise SceneError(f"--resume '{out_dir}': no run to resume there (no scene.toml)")
+    if load(Path(out_dir) / "scene.toml") != scene:
+        raise SceneError(f"--resume '{out_dir}': the scene differs from the one run there")
+
+
 def mesh_file_from(scene: Scene, base: Path) -> Scene:
     """geometry.mesh_file made absolute (it is given relative to the scene file, or to the
     working directory in a --set override), so the resolved scene runs from anywhere."""

@@ -53,13 +53,17 @@ class Clock:
     older_step: float | None = None  # the step from `older` to the previous level
 
 
-def set_loads(solver, t: float) -> None:
-    """The loads with a time history at time t (s)."""
+def histories(scene) -> dict:
+    """key -> history of the loads that follow time (parsed once: a table is a file)."""
+    out = {key: scene.history(key) for key in TIME_DEPENDENT}
+    return {key: h for key, h in out.items() if h.shape != "constant"}
+
+
+def set_loads(solver, t: float, following: dict | None = None) -> None:
+    """The loads with a time history (`following`, default the scene's) at time t (s)."""
     scene, c = solver.scene, solver.disc.coefficients
-    for key in TIME_DEPENDENT:
-        history = scene.history(key)
-        if history.shape != "constant":
-            c.set(key, history.at(t, scene.get(key)))
+    for key, history in (histories(scene) if following is None else following).items():
+        c.set(key, history.at(t, scene.get(key)))
 
 
 def initial_state(solver, solve_steady) -> None:
@@ -90,6 +94,7 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
     x = disc.state.x.array
     previous, before = disc.time.previous.x.array, disc.time.before.x.array
     watched = _watched_dofs(disc) if tc.adaptive else None
+    following = histories(scene)
     while clock.time < end * (1 - 1e-12):
         dt = min(step, end - clock.time)
         if end - clock.time - dt < SLIVER * dt:
@@ -97,7 +102,7 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
         retries, report, extrapolate = 0, None, True
         while True:
             disc.time.set_step(dt, clock.last_step if bdf2 and clock.steps else None)
-            set_loads(solver, (clock.time + dt) * scales.time)
+            set_loads(solver, (clock.time + dt) * scales.time, following)
             predicted = (_predict(clock, previous, before, dt, quadratic=tc.adaptive)
                          if extrapolate else previous.copy())
             x[:] = predicted
