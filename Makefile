@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow transient valve-step scaling container clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow transient valve-step valve scaling container clean
 
 setup:
 	bash scripts/setup
@@ -74,6 +74,11 @@ transient: setup
 # The valve switched on: response time against the squeeze-film estimate, in dt and mesh.
 valve-step: setup
 	$(ENV) python benchmarks/valve_step.py --out results/valve_step
+
+# The 2D valve: closing curve, closing pressure on three meshes, the default contact gap's
+# reach; regenerates docs/valve.md. About 5 minutes.
+valve: setup
+	$(ENV) python benchmarks/valve.py --out results/valve --docs docs/valve.md
 
 scaling: setup
 	$(ENV) python benchmarks/scaling_3d.py --out results/scaling_3d --docs docs/performance.md

@@ -20,6 +20,8 @@ from fsi.accuracy.estimate import describe, estimate
 from fsi.devices import device_for
 from fsi.reduced.model import summary_block as reduced_model
 from fsi.report import lines
+from fsi.report.contact import closing_pressure
+from fsi.report.contact import summary_block as contact_summary
 from fsi.report.observables import headline, membrane_profile, observables
 from fsi.report.output import Results, scene_toml
 from fsi.report.plots import plot_results
@@ -117,6 +119,7 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
                                         "pressure_drop", "flow_rate", "min_mesh_jacobian",
                                         "min_mesh_quality")},
             **{k: last[k] for k in ("drag", "lift", "mean_tension") if k in last},
+            **contact_summary(last),
             **{f"displacement_{name}": [last[f"displacement_{name}_x"],
                                         last[f"displacement_{name}_y"]]
                for name in solver.disc.domain.probes if f"displacement_{name}_x" in last},
@@ -135,10 +138,18 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
             "mesh_motion_fallbacks": [f for sv in solvers for f in sv.fallbacks],
             "mpi_ranks": comm.size,
             "sweep_parameter": sw.parameter or None,
+            **closing(solver.disc),
             "sweep": rows if sw.parameter else None,
             **({"reduced_model": reduced} if reduced is not None else {}),
             **extra,
         }
+
+    def closing(disc) -> dict:
+        """A valve's sweep in the control pressure: where it closed."""
+        if disc.contact is None or not sw.parameter:
+            return {}
+        touch = disc.contact.touching * disc.scales.length
+        return {"closing_pressure": closing_pressure(rows, sw.parameter, touch)}
 
     def on_value(value, report, iterations):
         t0 = time.perf_counter()

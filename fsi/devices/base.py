@@ -10,7 +10,7 @@ from typing import Callable, Optional
 
 from fsi.fem.conditions import boundary_condition, mirror_conditions
 from fsi.fem.inflow import inlet_conditions
-from fsi.scene import Geometry, Scene, SceneError
+from fsi.scene import Geometry, Scene, SceneError, Wall
 from fsi.scene.physics import Physics, Scales, choose_physics, choose_scales
 from geometry import ChannelDims, Marker, MeshResult
 
@@ -82,6 +82,9 @@ class Device:
     order: float | Callable[[Scene], float] = 1.0
     coarsens: bool = True  # its mesh can be made with every cell twice as large
     pressure_inlet: bool = False  # takes fluid.inlet_pressure (a channel with an inlet)
+    # The wall's underside faces a flat rigid floor (the last coordinate = 0) that it may
+    # touch: wall.contact_gap holds it off (fsi.discretisation.walls.floor_contact).
+    floor: bool = False
     # The reduced model's channel (fsi.reduced): its lengths from the inlet, each "rigid" (a
     # rigid duct) or "roof" (the compliant wall, centred on x = 0), and what the model's
     # cross-sections leave out of this device; None where the model does not apply.
@@ -126,6 +129,13 @@ class Device:
             raise SceneError(f"scene key 'fluid.inlet_velocity' = "
                              f"{scene.fluid.inlet_velocity!r}: the {self.name} device has no "
                              "fluid; set it to 0")
+        if not self.floor:
+            for name in ("contact_gap", "contact_stiffness"):
+                value = getattr(w, name)
+                if value != getattr(Wall(), name):
+                    raise SceneError(f"scene key 'wall.{name}' = {value!r} is not for "
+                                     f"geometry.device = {self.name!r}: it has no floor for "
+                                     "the wall to touch; remove it")
         # Geometry keys it does not read are refused (a silent no-op otherwise). Mesh keys
         # are shared settings and are not checked: scripts set them across devices.
         given, default = scene.geometry, Geometry()

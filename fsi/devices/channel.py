@@ -85,6 +85,7 @@ DEVICE = Device(
     wall_models=("neo-hookean", "saint-venant-kirchhoff", "membrane", "beam", "rigid"),
     cells=cells,
     pressure_inlet=True,
+    floor=True,
     # Halving every cell of the paper scene (m1 f1 -> m2 -> m4 -> m8, corner factor 8):
     # max deflection and pressure drop both converge at 1.5 (docs/error_estimate.md).
     order=1.5,

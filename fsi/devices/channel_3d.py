@@ -61,6 +61,7 @@ DEVICE = Device(
     roles=ROLES + (Marker.SYMMETRY,),
     cells=cells,
     pressure_inlet=True,
+    floor=True,
     # Not yet measured on a refinement series of this device: first order, the tetrahedral
     # membrane's, so that the estimate errs large.
     order=1.0,

@@ -67,6 +67,8 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
     else:
         R += solid.steady_kinematics(v, phi, dxS)
     R += loads.follower_pressure(u, psi, c.pe_load, n, ds(Marker.TOP))
+    contact = walls.contact_of(scene, domain)
+    R += walls.floor_contact(u, psi, c, contact, result)
 
     # The device's own conditions (inflow, no slip, held mesh; a Couette cell's lid ...).
     bcs = domain.device.conditions(W, result, c, domain, scene)
@@ -79,7 +81,8 @@ def build(domain, coefficients, physics, scales, scene) -> Discretisation:
         parts["solid_pressure"] = 3
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
-        bcs=bcs, coefficients=c, parts=parts, displacement=u, pressure_unit=p_unit,
+        bcs=bcs, coefficients=c, parts=parts, displacement=u, contact=contact,
+        pressure_unit=p_unit,
         momentum=momentum, iterative="coupled", time=time,
     )
 

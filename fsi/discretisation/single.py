@@ -56,6 +56,8 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
         R += solid.inertia(time.rate(velocity), phi, c.wall_inertia, dx)
         R += solid.kinematics(fields[2], time.rate(0), tests[2], dx)
     R += loads.follower_pressure(u, phi, c.pe_load, n, ds(Marker.TOP))
+    contact = walls.contact_of(scene, domain)
+    R += walls.floor_contact(u, phi, c, contact, result)
     if scene.load.underside_pressure or scene.sweep.parameter == "load.underside_pressure":
         # n is the solid's outward normal: on the underside it points into the channel.
         R += loads.follower_pressure(u, phi, c.underside_load, n, ds(Marker.INTERFACE))
@@ -68,7 +70,7 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
         parts["wall_velocity"] = 1 + mixed
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
-        bcs=bcs, coefficients=c, parts=parts, displacement=u,
+        bcs=bcs, coefficients=c, parts=parts, displacement=u, contact=contact,
         iterative="solid" if mixed and not moving else None, time=time,
     )
 

@@ -42,12 +42,22 @@ class Discretisation:
     iterative: Optional[str] = None
     # A transient discretisation's previous states and BDF constants (None: steady).
     time: Optional[TimeLevels] = None
+    # The floor the wall may touch (fsi.discretisation.walls.Contact), or None.
+    contact: Optional[object] = None
 
     def set_rest(self) -> None:
         """The state at rest: no load, no flow, no deformation."""
         self.state.x.array[:] = 0.0
         if self.rest is not None:
             self.rest(self.state)
+
+    def integral(self, name: str, build: Callable[[], ufl.Form]) -> float:
+        """A scalar form of the state, compiled on first use (kept under `name`) and reused
+        for every sweep value or time step; summed over the ranks."""
+        if name not in self.compiled:
+            self.compiled[name] = fem.form(build())
+        local = fem.assemble_scalar(self.compiled[name])
+        return self.mesh.mesh.comm.allreduce(local, op=MPI.SUM)
 
     def part(self, name: str) -> Optional[fem.Function]:
         i = self.parts.get(name)

@@ -3,9 +3,16 @@ solid-only discretisations."""
 
 from __future__ import annotations
 
-import ufl
+from dataclasses import dataclass
+from typing import Optional
 
+import ufl
+from dolfinx import fem
+from petsc4py import PETSc
+
+from forms import contact as forms_contact
 from forms import loads, solid
+from geometry import Marker
 from fsi.scene.physics import wall_has_pressure
 
 
@@ -38,3 +45,62 @@ def split_state(state, test, scene, extra: int = 0):
         fields.insert(at, None)
         tests.insert(at, None)
     return fields, tests
+
+
+# The contact ramp's width as a fraction of the gap: the penalty's slope grows from 0 to the
+# full stiffness over it, so that Newton's tangent is continuous at the onset.
+CONTACT_RAMP = 0.1
+
+
+@dataclass(frozen=True)
+class Contact:
+    """The floor the wall may touch (the plane last coordinate = 0), in scaled units."""
+
+    gap: float  # the distance held (scaled)
+    stiffness: float  # the penalty, in units of G / gap
+    quadrature_degree: int
+
+    @property
+    def touching(self) -> float:
+        """The distance below which the floor pushes: the gap plus half the ramp."""
+        return self.gap * (1.0 + CONTACT_RAMP / 2.0)
+
+
+def contact_of(scene, domain) -> Optional[Contact]:
+    """The scene's contact, or None: a device with a floor, a meshed solid, a gap > 0."""
+    if not (domain.device.floor and scene.wall.contact_gap > 0
+            and scene.wall.model in ("neo-hookean", "saint-venant-kirchhoff")):
+        return None
+    return Contact(gap=scene.wall.contact_gap * domain.dims.H,
+                   stiffness=scene.wall.contact_stiffness,
+                   quadrature_degree=scene.solver.quadrature_degree)
+
+
+def contact_terms(u, c, contact: Contact, msh):
+    """(pressure, normal) of the floor on the wall's underside as UFL expressions of the
+    displacement u (restricted to a side on interior facets)."""
+    d = msh.geometry.dim
+    distance = ufl.SpatialCoordinate(msh)[d - 1] + u[d - 1]
+    k = fem.Constant(msh, PETSc.ScalarType(contact.stiffness / contact.gap))
+    pressure = forms_contact.contact_pressure(distance, contact.gap, k * c.G,
+                                              CONTACT_RAMP * contact.gap)
+    return pressure, ufl.as_vector([0.0] * (d - 1) + [1.0])
+
+
+def underside(result, u, contact: Contact):
+    """(u as the underside needs it, the underside's measure): interior facets where the mesh
+    holds the fluid too (u continuous there, so one side serves), exterior ones otherwise."""
+    interior = Marker.FLUID in result.cell_tags.values
+    measure = ufl.Measure("dS" if interior else "ds", domain=result.mesh,
+                          subdomain_data=result.facet_tags,
+                          metadata={"quadrature_degree": contact.quadrature_degree})
+    return (u("+") if interior else u), measure(Marker.INTERFACE), interior
+
+
+def floor_contact(u, psi, c, contact: Optional[Contact], result):
+    """The floor's contact traction on the underside (Marker.INTERFACE), or 0 without one."""
+    if contact is None:
+        return 0
+    u_s, dA, interior = underside(result, u, contact)
+    psi_s = psi("+") if interior else psi
+    return forms_contact.floor_contact(*contact_terms(u_s, c, contact, result.mesh), psi_s, dA)

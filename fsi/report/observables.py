@@ -9,6 +9,7 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from fsi.report import forces
+from fsi.report.contact import contact_observables
 from fsi.discretisation.system import Discretisation
 from fsi.fem.conditions import facets
 from geometry import Marker
@@ -120,14 +121,6 @@ def trace_at(X: np.ndarray, d: np.ndarray, x: float) -> float:
     return float(l0 * d[k] + l1 * d[k + 1] + l2 * d[k + 2])
 
 
-def _integral(disc: Discretisation, name: str, build) -> float:
-    """A scalar form of the state, compiled on first use and reused for every sweep value."""
-    if name not in disc.compiled:
-        disc.compiled[name] = fem.form(build())
-    local = fem.assemble_scalar(disc.compiled[name])
-    return disc.mesh.mesh.comm.allreduce(local, op=MPI.SUM)
-
-
 def pressure_drop(disc: Discretisation) -> float:
     """Mean inlet pressure minus the (gauge 0) outlet pressure, Pa, including the Poiseuille
     drop of the rigid channel that is not meshed."""
@@ -136,8 +129,8 @@ def pressure_drop(disc: Discretisation) -> float:
         return 0.0
     ds = ufl.Measure("ds", domain=disc.mesh.mesh, subdomain_data=disc.mesh.facet_tags)
     p = ufl.split(disc.state)[i] * disc.pressure_unit
-    mean_in = (_integral(disc, "inlet_p", lambda: p * ds(Marker.INLET))
-               / _integral(disc, "inlet_length", lambda: 1.0 * ds(Marker.INLET)))
+    mean_in = (disc.integral("inlet_p", lambda: p * ds(Marker.INLET))
+               / disc.integral("inlet_length", lambda: 1.0 * ds(Marker.INLET)))
     removed = disc.coefficients.poiseuille_drop_value(disc.domain.removed_upstream)
     return (mean_in + removed) * disc.scales.stress
 
@@ -151,7 +144,7 @@ def flow_rate(disc: Discretisation) -> float:
     msh = disc.mesh.mesh
     ds = ufl.Measure("ds", domain=msh, subdomain_data=disc.mesh.facet_tags)
     v = ufl.split(disc.state)[i]
-    q = _integral(disc, "outflux",
+    q = disc.integral("outflux",
                   lambda: ufl.dot(v, ufl.FacetNormal(msh)) * ds(Marker.OUTLET))
     if msh.geometry.dim == 3:
         q *= (2.0 if disc.domain.half_width else 1.0) * disc.scales.length
@@ -169,7 +162,7 @@ def displaced_volume(disc: Discretisation) -> float | None:
     msh = disc.mesh.mesh
     dx = ufl.Measure("dx", domain=msh, subdomain_data=disc.mesh.cell_tags)
     F = ufl.Identity(msh.geometry.dim) + ufl.grad(disc.displacement)
-    shrink = _integral(disc, "fluid_shrink", lambda: (1.0 - ufl.det(F)) * dx(Marker.FLUID))
+    shrink = disc.integral("fluid_shrink", lambda: (1.0 - ufl.det(F)) * dx(Marker.FLUID))
     if msh.geometry.dim == 3 and disc.domain.half_width:
         shrink *= 2.0
     return shrink * disc.scales.length ** msh.geometry.dim
@@ -197,6 +190,8 @@ def observables(disc: Discretisation) -> dict:
         "min_mesh_jacobian": min_det,
         "min_mesh_quality": min_quality,
     })
+    if disc.contact is not None and disc.domain.profile:
+        out.update(contact_observables(disc, X, d))
     if disc.parts.get("tension") is not None:
         out["mean_tension"] = mean_membrane_tension(disc)
     if disc.parts.get("velocity") is not None and forces.has_body(disc):
@@ -222,8 +217,8 @@ def mean_membrane_tension(disc: Discretisation) -> float:
     """The membrane model's tension averaged over its deformed length (N/m)."""
     T = ufl.split(disc.state)[disc.parts["tension"]]
     stretch, ds = _stretch(disc)
-    length = _integral(disc, "membrane_length", lambda: stretch * ds)
-    total = _integral(disc, "membrane_tension", lambda: T * stretch * ds)
+    length = disc.integral("membrane_length", lambda: stretch * ds)
+    total = disc.integral("membrane_tension", lambda: T * stretch * ds)
     return total / length * disc.scales.stress * disc.scales.length
 
 
@@ -241,13 +236,13 @@ def mean_wall_tension(disc: Discretisation) -> float:
     tau, _ = deformed_tangent(u, ufl.as_vector([1.0, 0.0]))
     sigma = incompressible_neo_hookean_cauchy(u, pi, disc.coefficients.G)
     J = ufl.det(ufl.Identity(2) + ufl.grad(u))
-    total = _integral(disc, "wall_tension",
+    total = disc.integral("wall_tension",
                       lambda: ufl.dot(tau, sigma * tau) * J * dx(Marker.SOLID))
     # The underside is an interior facet here; its length element |F T0| is a tangential
     # derivative of the continuous u, the same from either side, so the '+' side is safe.
     dS = ufl.Measure("dS", domain=msh, subdomain_data=disc.mesh.facet_tags)
     T0 = ufl.as_vector([1.0, 0.0])
-    length = _integral(disc, "wall_length", lambda: ufl.sqrt(ufl.dot(
+    length = disc.integral("wall_length", lambda: ufl.sqrt(ufl.dot(
         (ufl.Identity(2) + ufl.grad(u))("+") * T0, (ufl.Identity(2) + ufl.grad(u))("+") * T0))
         * dS(Marker.INTERFACE))
     return total / length * disc.scales.stress * disc.scales.length
@@ -257,7 +252,8 @@ def mean_wall_tension(disc: Discretisation) -> float:
 _HEADLINE = [("max_deflection", "max deflection", "m"), ("min_gap", "min gap", "m"),
              ("pressure_drop", "pressure drop", "Pa"), ("flow_rate", "flow rate", "m^2/s"),
              ("drag", "drag", "N/m"), ("lift", "lift", "N/m"),
-             ("mean_tension", "mean tension", "N/m")]
+             ("mean_tension", "mean tension", "N/m"), ("contact_length", "contact length", "m"),
+             ("contact_area", "contact area", "m^2"), ("contact_force", "contact force", "N/m")]
 
 
 def headline(values: dict) -> str:

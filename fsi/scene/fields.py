@@ -26,6 +26,10 @@ def fraction(v):
     return None if 0 < v < 0.5 else "must be in (0, 0.5)"
 
 
+def contact_fraction(v):
+    return None if 0 <= v < 0.5 else "must be in [0, 0.5) (a fraction of H; 0: no contact)"
+
+
 def poisson(v):
     return None if 0 < v <= 0.5 else "must be in (0, 0.5]"
 

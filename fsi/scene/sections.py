@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from fsi.scene.fields import non_negative, one_of, param, poisson, positive, section
+from fsi.scene.fields import (contact_fraction, non_negative, one_of, param, poisson, positive,
+                              section)
 
 
 @section
@@ -92,6 +93,16 @@ class Wall:
     formulation: str = param(
         "FEM-N", "-", "solid weak form: 'FEM-N' (correct) or 'FEM-C' (Carvalho's transpose)",
         one_of("FEM-N", "FEM-C"),
+    )
+    contact_gap: float = param(
+        0.005, "-", "the closest the wall may come to the channel floor, a fraction of H (a "
+        "penalty traction holds it; the fluid in the gap still flows: a closed valve's "
+        "leakage); 0 turns contact off. Devices with a floor under the wall (channel, "
+        "channel-3d)", contact_fraction,
+    )
+    contact_stiffness: float = param(
+        1e3, "-", "the contact penalty in units of G / gap: the gap yields by the contact "
+        "pressure / (contact_stiffness G) of itself", positive,
     )
 
 

@@ -1,0 +1,144 @@
+"""The 2D valve (demos/valve_2d.toml): its closing curve, the closing pressure's mesh
+convergence, and how far the default contact gap goes; writes docs/valve.md.
+
+    scripts/fsi-env python benchmarks/valve.py [--smoke] [--out results/valve] [--docs F]
+    make valve
+
+Closing pressure: where the membrane first touches (the floor's penalty starts to push), by
+inverse interpolation of min_gap(pe) over the sweep values before contact
+(fsi.report.contact.closing_pressure); the convergence runs sweep densely around it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DEMO = ROOT / "demos" / "valve_2d.toml"
+NEAR = [0.0, 10e3, 16e3, 20e3, 21e3, 22e3, 22.5e3, 23e3, 23.5e3, 24e3, 24.5e3, 25e3]
+MESHES = [("coarse (membrane_cells 1)", {"mesh.membrane_cells": 1}),
+          ("default", {}),
+          ("refinement 1", {"mesh.refinement": 1})]
+SMOKE = {"mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.corner_factor": 2.0,
+         "geometry.Lu": 2e-3, "geometry.Ld": 2e-3, "sweep.values": [0.0, 15e3, 30e3]}
+
+
+def fsi_run(out: Path, sets: dict) -> tuple[dict, float]:
+    cmd = ["fsi", "run", str(DEMO), "--out", str(out), "--quiet", "--no-fields"]
+    for k, v in sets.items():
+        cmd += ["--set", f"{k}={json.dumps(v)}"]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=False)
+    return json.loads((out / "summary.json").read_text()), time.perf_counter() - t0
+
+
+def table(rows: list[dict], columns: list[tuple[str, str]]) -> str:
+    head = "| " + " | ".join(c for _, c in columns) + " |"
+    rule = "|" + "---|" * len(columns)
+    body = ["| " + " | ".join(_fmt(r.get(k)) for k, _ in columns) + " |" for r in rows]
+    return "\n".join([head, rule, *body])
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--smoke", action="store_true")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "valve")
+    ap.add_argument("--docs", type=Path, default=None)
+    args = ap.parse_args(argv)
+    out = args.out
+    report: dict = {}
+
+    # The demo as it is: the closing curve.
+    s, wall = fsi_run(out / "demo", SMOKE if args.smoke else {})
+    curve = [{"control_pressure_Pa": r["value"], "flow_rate_m2_s": r["flow_rate"],
+              "min_gap_m": r["min_gap"], "contact_length_m": r.get("contact_length"),
+              "contact_force_N_m": r.get("contact_force")} for r in s["sweep"]]
+    report["demo"] = {"converged": s["converged"], "closing_pressure_Pa":
+                      s.get("closing_pressure"), "leakage_m2_s": s.get("leakage"),
+                      "solve_time_s": s["solve_time_s"], "wall_time_s": wall,
+                      "dofs": s["dofs"], "newton_iterations": s["newton_iterations"],
+                      "curve": curve}
+    print(f"demo: converged {s['converged']}, closing pressure {s.get('closing_pressure')}, "
+          f"solve {s['solve_time_s']:.1f} s")
+    if args.smoke:
+        (out / "valve.json").write_text(json.dumps(report, indent=1))
+        return 0 if s["converged"] else 1
+
+    # The closing pressure on three meshes, swept densely around it.
+    conv = []
+    for label, sets in MESHES:
+        s, wall = fsi_run(out / label.split()[0], {**sets, "sweep.values": NEAR})
+        conv.append({"mesh": label, "dofs": s["dofs"], "closing_pressure_Pa":
+                     s.get("closing_pressure"), "converged": s["converged"],
+                     "solve_time_s": s["solve_time_s"]})
+        print(conv[-1])
+    finest = conv[-1]["closing_pressure_Pa"]
+    for row in conv:
+        p = row["closing_pressure_Pa"]
+        row["vs_finest_percent"] = (None if p is None or finest is None
+                                    else 100.0 * (p - finest) / finest)
+    report["closing_pressure_convergence"] = conv
+
+    # The default contact gap (0.5 % of H) on the same sweep: where it stops.
+    s, wall = fsi_run(out / "gap_0.005", {"wall.contact_gap": 0.005})
+    report["default_gap"] = {"converged": s["converged"], "last_converged_Pa":
+                             s.get("last_converged", s["sweep"][-1]["value"]),
+                             "reason": s.get("reason"),
+                             "closing_pressure_Pa": s.get("closing_pressure")}
+    print(report["default_gap"])
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "valve.json").write_text(json.dumps(report, indent=1))
+    if args.docs:
+        write_docs(args.docs, report)
+    return 0
+
+
+def write_docs(path: Path, report: dict) -> None:
+    demo = report["demo"]
+    text = path.read_text() if path.exists() else ""
+    begin, end = "<!-- valve:begin -->", "<!-- valve:end -->"
+    block = "\n".join([
+        begin, "",
+        f"Demo (default mesh, {demo['dofs']} dofs): converged {_fmt(demo['converged'])}, "
+        f"closing pressure {_fmt(demo['closing_pressure_Pa'])} Pa, leakage at the last value "
+        f"{_fmt(demo['leakage_m2_s'])} m^2/s, {demo['newton_iterations']} Newton iterations, "
+        f"solve {demo['solve_time_s']:.1f} s (whole `fsi run` {demo['wall_time_s']:.1f} s).",
+        "", "Closing curve:", "",
+        table(demo["curve"], [("control_pressure_Pa", "control pressure (Pa)"),
+                              ("flow_rate_m2_s", "flow rate (m^2/s)"),
+                              ("min_gap_m", "min gap (m)"),
+                              ("contact_length_m", "contact length (m)"),
+                              ("contact_force_N_m", "contact force (N/m)")]),
+        "", "Closing pressure against the mesh (sweep 0 ... 25 kPa, dense around closure):", "",
+        table(report["closing_pressure_convergence"],
+              [("mesh", "mesh"), ("dofs", "dofs"), ("closing_pressure_Pa", "closing pressure (Pa)"),
+               ("vs_finest_percent", "vs refinement 1 (%)"), ("solve_time_s", "solve s")]),
+        "", f"Default contact gap 0.5 % of H on the demo's sweep: converged "
+        f"{_fmt(report['default_gap']['converged'])}, last converged "
+        f"{_fmt(report['default_gap']['last_converged_Pa'])} Pa "
+        f"({report['default_gap']['reason'] or 'the whole sweep'}).", "", end,
+    ])
+    if begin in text:
+        text = text[:text.index(begin)] + block + text[text.index(end) + len(end):]
+    else:
+        text += "\n" + block + "\n"
+    path.write_text(text)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,98 @@
+"""What a valve's contact with the floor reports (SI units): where and how hard the wall
+touches, whether that closes the channel, what still leaks; a sweep's closing pressure.
+Collective: call on every rank."""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+
+from fsi.discretisation import walls
+from fsi.discretisation.system import Discretisation
+
+# What a row (and a run's summary) reports of the contact, when the scene has one.
+CONTACT_KEYS = ("contact_length", "contact_area", "contact_force")
+
+
+def summary_block(last: dict) -> dict:
+    """A run's contact in its summary, from its last row: closed as a truth value, and the
+    leakage, the flow rate through the closed valve (None while it is open)."""
+    if "closed" not in last:
+        return {}
+    closed = bool(last["closed"])
+    return {**{k: last[k] for k in CONTACT_KEYS if k in last}, "closed": closed,
+            "leakage": last.get("flow_rate") if closed else None}
+
+
+def contact_length(disc: Discretisation, X, d) -> float:
+    """2D: the reference length (m) of the underside closer to the floor than the contact's
+    `touching` distance, from the profile (X, deflection; m, sorted P2 nodes): each triple
+    of nodes is one straight edge, whose quadratic gap is solved for where it crosses."""
+    s = disc.scales.length
+    excess = disc.contact.touching * s - (disc.domain.dims.H * s - d)  # > 0 in contact
+    length = 0.0
+    for k in range(0, len(X) - 2, 2):
+        x, e = X[k:k + 3], excess[k:k + 3]
+        if e.max() <= -abs(e[0] - 2 * e[1] + e[2]):  # (no quadratic through them reaches 0)
+            continue
+        h = x[2] - x[0]
+        a = np.polyfit((x - x[0]) / h, e / np.abs(e).max(), 2)  # on [0, 1], well scaled
+        ends = [0.0, *sorted(r.real for r in np.roots(a) if r.imag == 0 and 0 < r.real < 1),
+                1.0]
+        for lo, hi in zip(ends[:-1], ends[1:]):
+            if np.polyval(a, 0.5 * (lo + hi)) > 0:
+                length += (hi - lo) * h
+    return float(length)
+
+
+def contact_observables(disc: Discretisation, X, d) -> dict:
+    """From the membrane profile (X, d): contact_length (2D) or contact_area (3D, both
+    halves of a half-width mesh), the floor's total force on the wall contact_force (N/m in
+    2D, N in 3D) and closed (1 or 0: a row of numbers); {} without contact."""
+    contact = disc.contact
+    if contact is None:
+        return {}
+    msh = disc.mesh.mesh
+    dim = msh.geometry.dim
+    u = ufl.split(disc.state)[disc.parts["displacement"]]
+    u_s, dA, _ = walls.underside(disc.mesh, u, contact)
+    pressure, _ = walls.contact_terms(u_s, disc.coefficients, contact, msh)
+    s = disc.scales
+    mirror = 2.0 if dim == 3 and disc.domain.half_width else 1.0
+    force = disc.integral("contact_force", lambda: pressure * dA)
+    out = {"contact_force": force * s.stress * s.length ** (dim - 1) * mirror}
+    if dim == 2:
+        out["contact_length"] = contact_length(disc, X, d)
+        # A plane device is infinitely wide: touching anywhere closes it.
+        out["closed"] = float(out["contact_length"] > 0.0)
+    else:
+        pushed = ufl.conditional(ufl.gt(pressure, 0.0), 1.0, 0.0)
+        area = disc.integral("contact_area", lambda: pushed * dA)
+        out["contact_area"] = area * s.length**2 * mirror
+        # Closing a duct takes a patch across its whole width (not measured yet: reported
+        # as open).
+        out["closed"] = 0.0
+    return out
+
+
+def closing_pressure(rows: list[dict], parameter: str, touching: float) -> float | None:
+    """The external pressure at which the wall first touches in a sweep of it: where min_gap
+    reaches `touching` (m), by inverse interpolation of the rows before contact (quadratic
+    through the last three, linear through the last two and the first row with contact when
+    fewer), kept between the last row without contact and the first with. None if no row
+    touches, or the first already does."""
+    if parameter != "load.external_pressure":
+        return None
+    first = next((k for k, row in enumerate(rows) if row.get("contact_force")), None)
+    if not first:
+        return None
+    lo, hi = rows[first - 1]["value"], rows[first]["value"]
+    free = rows[max(first - 3, 0):first]
+    if len(free) < 3:
+        free = rows[first - 1:first + 1]
+    gaps = np.array([r["min_gap"] for r in free])
+    values = np.array([r["value"] for r in free])
+    if len(set(gaps)) < len(gaps):
+        return float(hi)
+    at = np.polyval(np.polyfit(gaps, values, len(free) - 1), touching)
+    return float(min(max(at, lo), hi))

@@ -1,0 +1,148 @@
+"""Membrane-floor contact: the onset, the gap held, the force balance, a valve's closing."""
+
+import numpy as np
+import pytest
+from dolfinx import fem, la
+
+from conftest import coarse
+from fsi.report.contact import closing_pressure, contact_length
+from fsi.run import run
+from fsi.scene import SceneError
+from fsi.solve import build, solve_scene
+from geometry import Marker
+
+H, L = 200e-6, 1e-3
+
+
+def _solid_alone(**overrides):
+    """The paper's membrane without flow on the coarse mesh, pushed by pe."""
+    return coarse(**{"fluid.inlet_velocity": 0.0, **overrides})
+
+
+def _clamp_reaction_y(disc) -> float:
+    """The clamps' vertical force on the wall (N/m): the residual's y-rows of the clamped
+    dofs assembled without the conditions (the force they add to hold the wall there)."""
+    W = disc.state.function_space
+    i = disc.parts["displacement"]
+    V, parent = W.sub(i).sub(1).collapse()
+    fdim = disc.mesh.mesh.topology.dim - 1
+    facets = disc.mesh.facet_tags.find(Marker.CLAMP)
+    dofs = fem.locate_dofs_topological(V, fdim, facets)
+    dofs = dofs[dofs < V.dofmap.index_map.size_local]
+    b = fem.assemble_vector(fem.form(disc.residual))
+    b.scatter_reverse(la.InsertMode.add)
+    local = float(np.sum(b.array[np.asarray(parent)[dofs]]))
+    return disc.mesh.mesh.comm.allreduce(local) * disc.scales.stress * disc.scales.length
+
+
+@pytest.mark.parametrize("pe", [16e3, 40e3])
+def test_contact_onset_gap_and_force_balance_without_flow(pe, comm):
+    """Below the closing pressure (~21 kPa without flow) nothing touches; above it the floor
+    carries what the clamps do not, the two together balance pe L, and the gap stays at the
+    contact gap (to 1 %)."""
+    from fsi.report.observables import observables
+
+    solver = build(_solid_alone(**{"load.external_pressure": pe}), comm)
+    reports = []
+    solve_scene(solver, lambda v, r, its: reports.append(r))
+    assert reports[-1].converged
+    disc = solver.disc
+    obs = observables(disc)
+    gap = 0.005 * H  # wall.contact_gap's default
+    if pe < 20e3:
+        assert obs["contact_force"] == 0.0 and obs["contact_length"] == 0.0
+        assert obs["closed"] == 0.0
+        return
+    assert obs["closed"] == 1.0 and obs["contact_length"] > 0.1 * L
+    assert obs["min_gap"] >= 0.99 * gap
+    assert obs["min_gap"] <= 1.05 * gap
+    clamps = _clamp_reaction_y(disc)
+    load = pe * L  # a follower pressure on a surface with fixed ends: its vertical resultant
+    assert obs["contact_force"] > 0.1 * load
+    assert abs(obs["contact_force"] + clamps - load) <= 5e-3 * load
+
+
+def test_contact_length_of_a_parabolic_gap():
+    """The P2 profile's quadratics are solved for where the gap crosses: exact on a parabola."""
+    from types import SimpleNamespace as NS
+
+    disc = NS(scales=NS(length=1.0), domain=NS(dims=NS(H=1.0)), contact=NS(touching=0.1))
+    X = np.linspace(-1.0, 1.0, 41)
+    assert contact_length(disc, X, 1.0 - X**2) == pytest.approx(2 * np.sqrt(0.1), rel=1e-12)
+    assert contact_length(disc, X, 0.5 - X**2) == 0.0
+
+
+def test_closing_pressure_is_the_onset_interpolated():
+    """Inverse interpolation of min_gap(pe) before contact: exact where pe is quadratic in
+    the gap; linear with two rows."""
+    pe = lambda gap: 1000.0 - 50.0 * gap - 2.0 * gap**2  # noqa: E731
+    rows = [{"value": pe(g), "min_gap": g, "contact_force": 0.0} for g in (9.0, 6.0, 4.0)]
+    rows.append({"value": 950.0, "min_gap": 0.05, "contact_force": 1.0})
+    assert closing_pressure(rows, "load.external_pressure", 2.0) == pytest.approx(pe(2.0))
+    two = [{"value": 10.0, "min_gap": 5.0, "contact_force": 0.0},
+           {"value": 20.0, "min_gap": 1.0, "contact_force": 0.5}]
+    assert closing_pressure(two, "load.external_pressure", 2.0) == pytest.approx(17.5)
+    assert closing_pressure(two, "fluid.viscosity", 2.0) is None
+    assert closing_pressure(two[1:], "load.external_pressure", 2.0) is None
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"wall.contact_gap": -0.01}, "'wall.contact_gap' = -0.01 must be in [0, 0.5)"),
+    ({"wall.contact_gap": 0.7}, "'wall.contact_gap' = 0.7 must be in [0, 0.5)"),
+    ({"wall.contact_stiffness": 0.0}, "'wall.contact_stiffness' = 0.0 must be > 0"),
+    ({"wall.contact_gap": "wide"}, "'wall.contact_gap' = 'wide' must be a number"),
+])
+def test_bad_contact_keys_are_refused(overrides, words):
+    with pytest.raises(SceneError) as err:
+        coarse(**overrides)
+    assert words in str(err.value) and "\n" not in str(err.value)
+
+
+def test_contact_keys_on_a_device_without_floor_are_refused():
+    from fsi.devices import device_for
+    from fsi.scene import apply_overrides, load
+    from conftest import ROOT
+
+    scene = apply_overrides(load(ROOT / "demos" / "turek_csm1.toml"),
+                            {"wall.contact_gap": 0.01})
+    with pytest.raises(SceneError, match="'wall.contact_gap' = 0.01 is not for"):
+        device_for(scene).accept(scene)
+
+
+def test_contact_length_of_a_dip_between_nodes():
+    """A contact narrower than an edge, between its nodes (all of them out of contact),
+    still counts."""
+    from types import SimpleNamespace as NS
+
+    disc = NS(scales=NS(length=1.0), domain=NS(dims=NS(H=1.0)), contact=NS(touching=0.1))
+    X = np.array([-0.3, 0.1, 0.5])  # one edge, midpoint in the middle
+    gap = 0.099 + X**2  # 0.189, 0.109, 0.349 at the nodes; 0.099 at X = 0
+    assert contact_length(disc, X, 1.0 - gap) == pytest.approx(2 * np.sqrt(0.001), rel=1e-9)
+
+
+def _valve(**overrides):
+    """demos/valve_2d.toml with 2 mm rigid leads, swept densely around its closure."""
+    from conftest import ROOT
+    from fsi.scene import apply_overrides, load
+
+    near = [0.0, 16e3, 20e3, 21e3, 22e3, 22.5e3, 23e3, 24e3, 26e3]
+    return apply_overrides(load(ROOT / "demos" / "valve_2d.toml"), {
+        "geometry.Lu": 2e-3, "geometry.Ld": 2e-3, "sweep.values": near, **overrides})
+
+
+def test_valve_closes_and_its_closing_pressure_holds_on_a_finer_mesh(shared_tmp):
+    """The valve sweep converges through closure on a coarse mesh and on the default one; the
+    closing pressure agrees to 0.5 %; once closed the flow has fallen to a leakage."""
+    coarse_run = run(_valve(**{"mesh.membrane_cells": 1}), shared_tmp / "coarse",
+                     write_fields=False)
+    fine = run(_valve(), shared_tmp / "fine", write_fields=False)
+    for s in (coarse_run, fine):
+        assert s["converged"] and s["closed"] is True
+        assert s["closing_pressure"] is not None
+        assert 21e3 < s["closing_pressure"] < 24e3
+        open_flow = s["sweep"][0]["flow_rate"]
+        assert s["leakage"] == s["flow_rate"] < 0.02 * open_flow
+        assert s["contact_length"] > 0
+    assert abs(coarse_run["closing_pressure"] - fine["closing_pressure"]) \
+        <= 5e-3 * fine["closing_pressure"]
+    assert coarse_run["dofs"] < fine["dofs"]
