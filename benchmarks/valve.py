@@ -24,8 +24,10 @@ NEAR = [0.0, 10e3, 16e3, 20e3, 21e3, 22e3, 22.5e3, 23e3, 23.5e3, 24e3, 24.5e3, 2
 MESHES = [("coarse (membrane_cells 1)", {"mesh.membrane_cells": 1}),
           ("default", {}),
           ("refinement 1", {"mesh.refinement": 1})]
-SMOKE = {"mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.corner_factor": 2.0,
-         "geometry.Lu": 2e-3, "geometry.Ld": 2e-3, "sweep.values": [0.0, 15e3, 30e3]}
+# (wall.contact_gap, solver.stiffening): the demo's last.
+GAPS = [(0.005, 0.0), (0.005, 0.5), (0.01, 0.5), (0.02, 0.5), (0.03, 0.5)]
+SMOKE = {"mesh.membrane_cells": 1, "geometry.Lu": 2e-3, "geometry.Ld": 2e-3,
+         "sweep.values": [0.0, 15e3, 21e3, 23e3, 30e3]}
 
 
 def fsi_run(out: Path, sets: dict) -> tuple[dict, float]:
@@ -62,45 +64,62 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     out = args.out
     report: dict = {}
+    sys.path.insert(0, str(ROOT))
+    from fsi.scene import load
+
+    demo = load(DEMO)
 
     # The demo as it is: the closing curve.
-    s, wall = fsi_run(out / "demo", SMOKE if args.smoke else {})
+    base = SMOKE if args.smoke else {}  # every run on the smoke's coarse mesh and sweep
+    s, wall = fsi_run(out / "demo", base)
     curve = [{"control_pressure_Pa": r["value"], "flow_rate_m2_s": r["flow_rate"],
               "min_gap_m": r["min_gap"], "contact_length_m": r.get("contact_length"),
               "contact_force_N_m": r.get("contact_force")} for r in s["sweep"]]
+    # Lubrication through the contact, an estimate: Q = g^3 dp / (12 eta l) for the gap g
+    # held over the contact length l with the whole inlet pressure dp across it (the gap is
+    # a little larger toward the contact's ends, and a little of dp is spent outside it).
+    last = s["sweep"][-1]
+    lubrication = None
+    if last.get("contact_length"):
+        eta, dp = demo.fluid.viscosity, demo.fluid.inlet_pressure
+        lubrication = last["min_gap"] ** 3 * dp / (12 * eta * last["contact_length"])
     report["demo"] = {"converged": s["converged"], "closing_pressure_Pa":
                       s.get("closing_pressure"), "leakage_m2_s": s.get("leakage"),
+                      "lubrication_m2_s": lubrication,
                       "solve_time_s": s["solve_time_s"], "wall_time_s": wall,
                       "dofs": s["dofs"], "newton_iterations": s["newton_iterations"],
                       "curve": curve}
     print(f"demo: converged {s['converged']}, closing pressure {s.get('closing_pressure')}, "
           f"solve {s['solve_time_s']:.1f} s")
-    if args.smoke:
-        (out / "valve.json").write_text(json.dumps(report, indent=1))
-        return 0 if s["converged"] else 1
 
     # The closing pressure on three meshes, swept densely around it.
     conv = []
-    for label, sets in MESHES:
-        s, wall = fsi_run(out / label.split()[0], {**sets, "sweep.values": NEAR})
+    for label, sets in MESHES[:2] if args.smoke else MESHES:
+        s, wall = fsi_run(out / label.split()[0], {"sweep.values": NEAR, **base, **sets})
         conv.append({"mesh": label, "dofs": s["dofs"], "closing_pressure_Pa":
                      s.get("closing_pressure"), "converged": s["converged"],
                      "solve_time_s": s["solve_time_s"]})
         print(conv[-1])
-    finest = conv[-1]["closing_pressure_Pa"]
+    finest = conv[-1]["closing_pressure_Pa"]  # (the smoke's: the default mesh)
     for row in conv:
         p = row["closing_pressure_Pa"]
         row["vs_finest_percent"] = (None if p is None or finest is None
                                     else 100.0 * (p - finest) / finest)
     report["closing_pressure_convergence"] = conv
 
-    # The default contact gap (0.5 % of H) on the same sweep: where it stops.
-    s, wall = fsi_run(out / "gap_0.005", {"wall.contact_gap": 0.005})
-    report["default_gap"] = {"converged": s["converged"], "last_converged_Pa":
-                             s.get("last_converged", s["sweep"][-1]["value"]),
-                             "reason": s.get("reason"),
-                             "closing_pressure_Pa": s.get("closing_pressure")}
-    print(report["default_gap"])
+    # The contact gap: how far the sweep goes, where it closes, what leaks at the end.
+    gaps = []
+    for gap, chi in GAPS[-1:] if args.smoke else GAPS:
+        s, wall = fsi_run(out / f"gap_{gap}_chi_{chi}", {**base, "wall.contact_gap": gap,
+                                                         "solver.stiffening": chi})
+        reached = s["sweep"][-1]["value"] if s["converged"] else s.get("last_converged")
+        closing = s.get("closing_pressure")
+        gaps.append({"contact_gap": gap, "stiffening": chi, "converged": s["converged"],
+                     "reached_Pa": reached, "closing_pressure_Pa": closing,
+                     "reached_over_closing": reached / closing if closing else None,
+                     "reason": s.get("reason"), "solve_time_s": s["solve_time_s"]})
+        print(gaps[-1])
+    report["contact_gap"] = gaps
     out.mkdir(parents=True, exist_ok=True)
     (out / "valve.json").write_text(json.dumps(report, indent=1))
     if args.docs:
@@ -116,7 +135,9 @@ def write_docs(path: Path, report: dict) -> None:
         begin, "",
         f"Demo (default mesh, {demo['dofs']} dofs): converged {_fmt(demo['converged'])}, "
         f"closing pressure {_fmt(demo['closing_pressure_Pa'])} Pa, leakage at the last value "
-        f"{_fmt(demo['leakage_m2_s'])} m^2/s, {demo['newton_iterations']} Newton iterations, "
+        f"{_fmt(demo['leakage_m2_s'])} m^2/s (lubrication through the contact, "
+        f"g^3 p_in / (12 eta l): {_fmt(demo['lubrication_m2_s'])} m^2/s), "
+        f"{demo['newton_iterations']} Newton iterations, "
         f"solve {demo['solve_time_s']:.1f} s (whole `fsi run` {demo['wall_time_s']:.1f} s).",
         "", "Closing curve:", "",
         table(demo["curve"], [("control_pressure_Pa", "control pressure (Pa)"),
@@ -127,11 +148,16 @@ def write_docs(path: Path, report: dict) -> None:
         "", "Closing pressure against the mesh (sweep 0 ... 25 kPa, dense around closure):", "",
         table(report["closing_pressure_convergence"],
               [("mesh", "mesh"), ("dofs", "dofs"), ("closing_pressure_Pa", "closing pressure (Pa)"),
-               ("vs_finest_percent", "vs refinement 1 (%)"), ("solve_time_s", "solve s")]),
-        "", f"Default contact gap 0.5 % of H on the demo's sweep: converged "
-        f"{_fmt(report['default_gap']['converged'])}, last converged "
-        f"{_fmt(report['default_gap']['last_converged_Pa'])} Pa "
-        f"({report['default_gap']['reason'] or 'the whole sweep'}).", "", end,
+               ("vs_finest_percent", "vs the finest (%)"), ("solve_time_s", "solve s")]),
+        "", "The contact gap (the demo's sweep to 3 times its closing pressure; "
+        "stiffening: solver.stiffening):", "",
+        table(report["contact_gap"],
+              [("contact_gap", "contact gap / H"), ("stiffening", "stiffening"),
+               ("converged", "whole sweep"), ("reached_Pa", "reached (Pa)"),
+               ("closing_pressure_Pa", "closing pressure (Pa)"),
+               ("reached_over_closing", "reached / closing"), ("reason", "stopped by"),
+               ("solve_time_s", "solve s")]),
+        "", end,
     ])
     if begin in text:
         text = text[:text.index(begin)] + block + text[text.index(end) + len(end):]

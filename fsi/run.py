@@ -203,10 +203,11 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         elif values:
             timed(solvers[0], on_value, values, report_first=not rows, initial=initial)
     except ContinuationError as err:
+        message = str(err) + contact_hint(solvers[-1].disc)
         results.write_json("summary.json", summary(
             converged=False, reason=err.report.message, last_converged=err.last_value,
-            message=str(err)))
-        raise RunFailed(str(err)) from err
+            message=message))
+        raise RunFailed(message) from err
     except PETScError as err:
         results.write_json("summary.json", summary(converged=False, reason=str(err),
                                                    message=str(err)))
@@ -230,6 +231,21 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
                     estimate_time_s=time.perf_counter() - t0)
     results.write_json("summary.json", final)
     return final, solvers[-1], rows
+
+
+def contact_hint(disc) -> str:
+    """What to try when a solve stopped with the wall at (or next to) the floor: the fluid
+    cells squeezed into the contact gap, and those at the clamped corners, are what stop a
+    valve (docs/valve.md); '' otherwise. `disc` holds the last converged state."""
+    if disc.contact is None or not disc.domain.profile:
+        return ""
+    gap = observables(disc)["min_gap"] / disc.scales.length
+    if gap > 3.0 * disc.contact.touching:
+        return ""
+    return (f" The wall was at the floor: the fluid cells squeezed into the contact gap limit "
+            f"how far a valve goes; a larger wall.contact_gap carries it further (now "
+            f"{disc.contact.gap / disc.domain.dims.H:g}; demos/valve_2d.toml's 0.03 with "
+            "solver.stiffening = 0.5 reaches 3 times its closing pressure, docs/valve.md).")
 
 
 def first_guess(scene: Scene, block: dict | None = None):

@@ -123,3 +123,21 @@ def test_transient_and_valve_step_smoke(tmp_path):
     row = json.loads((tmp_path / "v" / "valve_step.json").read_text())["rows"][0]
     assert row["status"] == "done" and row["compliance_m2_per_Pa"] > 0
     assert row["squeeze_film_time_s"] > 0 and row["displaced_by_outflow_m2"] > 0
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
+def test_valve_smoke(tmp_path):
+    """The valve benchmark on its coarse mesh: the closing curve, the closing pressure on two
+    meshes and a contact-gap row reach the JSON and the docs block."""
+    bench = load_script(ROOT / "benchmarks" / "valve.py")
+    docs = tmp_path / "valve.md"
+    docs.write_text("# Valve\n\n<!-- valve:begin -->\nold\n<!-- valve:end -->\n")
+    assert bench.main(["--smoke", "--out", str(tmp_path / "out"), "--docs", str(docs)]) == 0
+    saved = json.loads((tmp_path / "out" / "valve.json").read_text())
+    demo = saved["demo"]
+    assert demo["converged"] and 20e3 < demo["closing_pressure_Pa"] < 24e3
+    assert demo["leakage_m2_s"] < 0.05 * demo["curve"][0]["flow_rate_m2_s"]
+    assert all(r["closing_pressure_Pa"] for r in saved["closing_pressure_convergence"])
+    assert saved["contact_gap"][0]["converged"]
+    text = docs.read_text()
+    assert "old" not in text and "| control pressure (Pa) |" in text

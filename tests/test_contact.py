@@ -146,3 +146,20 @@ def test_valve_closes_and_its_closing_pressure_holds_on_a_finer_mesh(shared_tmp)
     assert abs(coarse_run["closing_pressure"] - fine["closing_pressure"]) \
         <= 5e-3 * fine["closing_pressure"]
     assert coarse_run["dofs"] < fine["dofs"]
+
+
+def test_arclength_through_closure(shared_tmp):
+    """Pseudo-arclength continuation, its metric weighted per field, follows the valve
+    through the contact onset to the end value; its closing pressure is the natural
+    sweep's."""
+    overrides = {"mesh.membrane_cells": 1, "sweep.values": [15e3, 30e3]}
+    arc = run(_valve(**overrides, **{"sweep.method": "arclength"}), shared_tmp / "arc",
+              write_fields=False)
+    values = [r["value"] for r in arc["sweep"]]
+    assert arc["converged"] and values[-1] == 30e3 and len(values) > 3
+    assert values == sorted(values)  # no fold here: the branch only goes up
+    assert arc["closed"] is True and arc["contact_length"] > 0
+    natural = run(_valve(**{"mesh.membrane_cells": 1}), shared_tmp / "natural",
+                  write_fields=False)
+    assert abs(arc["closing_pressure"] - natural["closing_pressure"]) \
+        <= 5e-3 * natural["closing_pressure"]

@@ -155,6 +155,46 @@ class ArclengthControl:
     fd_step: float = 1e-7  # relative finite-difference step for dR/dlambda
 
 
+class Metric:
+    """The arclength metric of state increments: dot(a, b) = sum_i w_i a_i b_i.
+
+    Without fields, w = 1/n (every unknown alike). With fields (lists of owned indices into
+    the state, e.g. velocity, pressure, displacement), each field is weighted by the size of
+    its part of the first tangent, so that every field's change counts alike: otherwise the
+    pressure unknowns, large in the units of the viscous stress, decide the step alone and
+    near a valve's closure it shrinks to a few pascals.
+    """
+
+    def __init__(self, weights: PETSc.Vec | None, theta: float):
+        self.weights, self.theta = weights, theta
+
+    @classmethod
+    def of(cls, tangent: PETSc.Vec, fields: list | None) -> "Metric":
+        n = max(tangent.getSize(), 1)
+        if not fields:
+            return cls(None, 1.0 / n)
+        comm = tangent.getComm().tompi4py()
+        weights = tangent.duplicate()
+        weights.set(0.0)
+        t, w = tangent.array_r, weights.array
+        for idx in fields:
+            size = comm.allreduce(len(idx))
+            square = comm.allreduce(float(t[idx] @ t[idx]))
+            if size:
+                # A field the first tangent leaves unchanged counts as every unknown does.
+                w[idx] = 1.0 / (len(fields) * (square if square > 0 else size))
+        return cls(weights, 1.0)
+
+    def dot(self, a: PETSc.Vec, b: PETSc.Vec) -> float:
+        if self.weights is None:
+            return self.theta * a.dot(b)
+        wa = a.copy()
+        wa.pointwiseMult(wa, self.weights)
+        out = wa.dot(b)
+        wa.destroy()
+        return out
+
+
 def arclength(
     system: BorderedSystem,
     start: float,
@@ -166,20 +206,19 @@ def arclength(
     """Pseudo-arclength continuation (Keller's bordering) from a converged state at `start`.
 
     Follows the solution branch through folds, where the parameter turns back, until
-    stop(value, step_number) is true. The arclength equation weights the state increment by
-    1/size so that the parameter and the state count alike. Returns the parameter values
-    of the converged steps.
+    stop(value, step_number) is true. The arclength equation weighs the state increment in
+    the `Metric` (per field when the system has `fields()`) against the parameter's. Returns
+    the parameter values of the converged steps.
     """
     value = start
     x0 = system.get_state()
-    n = max(x0.getSize(), 1)
-    theta = 1.0 / n
-    dx0, dl0 = _tangent(system, value, control, x0)
+    fields = system.fields() if hasattr(system, "fields") else None
+    dx0, dl0, metric = _tangent(system, value, control, x0, fields)
     ds = control.step
     values = []
     for k in range(control.max_steps):
         while True:
-            ok, its = _corrector(system, x0, value, dx0, dl0, ds, theta, control)
+            ok, its = _corrector(system, x0, value, dx0, dl0, ds, metric, control)
             if ok:
                 break
             system.set_state(x0)
@@ -197,7 +236,7 @@ def arclength(
         dx = x1.copy()
         dx.axpy(-1.0, x0)
         dl = new_value - value
-        norm = math.sqrt(theta * dx.dot(dx) + dl * dl)
+        norm = math.sqrt(metric.dot(dx, dx) + dl * dl)
         dx.scale(1.0 / norm)
         dx0.destroy()
         dx0, dl0 = dx, dl / norm
@@ -225,32 +264,39 @@ def _dR_dlambda(system: BorderedSystem, value: float, control: ArclengthControl)
     return r1
 
 
-def _tangent(system, value, control, x0):
-    """Initial tangent: J dx = -dR/dlambda with dlambda = 1 (the branch is followed upward)."""
+def _tangent(system, value, control, x0, fields=None):
+    """Initial tangent: J dx = -dR/dlambda with dlambda = 1 (the branch is followed upward),
+    normalised in the metric it defines; returns (dx, dlambda, metric)."""
     system.set_state(x0)
     system.set_parameter(value)
     rl = _dR_dlambda(system, value, control)
     rl.scale(-1.0)
     system.factor_jacobian()
     dx = system.jacobian_solve(rl).copy()
-    theta = 1.0 / max(x0.getSize(), 1)
-    norm = math.sqrt(theta * dx.dot(dx) + 1.0)
+    metric = Metric.of(dx, fields)
+    norm = math.sqrt(metric.dot(dx, dx) + 1.0)
     dx.scale(1.0 / norm)
-    return dx, 1.0 / norm
+    return dx, 1.0 / norm, metric
 
 
-def _corrector(system, x0, value, dx0, dl0, ds, theta, control):
-    """Newton on [R(x, l) = 0, theta dx0.(x - x0) + dl0 (l - l0) = ds] by bordering."""
+def _corrector(system, x0, value, dx0, dl0, ds, metric, control):
+    """Newton on [R(x, l) = 0, <dx0, x - x0> + dl0 (l - l0) = ds] by bordering, <,> the
+    metric."""
     x = x0.copy()
     x.axpy(ds, dx0)
     lam = value + ds * dl0
     system.set_state(x)
     system.set_parameter(lam)
+    valid = getattr(system, "state_is_valid", lambda: True)
     for its in range(1, control.max_iterations + 1):
+        if not valid():  # an inverted element: the step was too long
+            return False, its
         r = system.residual().copy()
+        if not math.isfinite(r.norm()):
+            return False, its
         d = x.copy()
         d.axpy(-1.0, x0)
-        N = theta * dx0.dot(d) + dl0 * (lam - value) - ds
+        N = metric.dot(dx0, d) + dl0 * (lam - value) - ds
         if r.norm() < control.tol and abs(N) < control.tol * max(abs(ds), 1.0):
             return True, its - 1
         rl = _dR_dlambda(system, lam, control)
@@ -259,7 +305,7 @@ def _corrector(system, x0, value, dx0, dl0, ds, theta, control):
         z1 = system.jacobian_solve(r).copy()
         rl.scale(-1.0)
         z2 = system.jacobian_solve(rl).copy()
-        dlam = -(N + theta * dx0.dot(z1)) / (dl0 + theta * dx0.dot(z2))
+        dlam = -(N + metric.dot(dx0, z1)) / (dl0 + metric.dot(dx0, z2))
         x.axpy(1.0, z1)
         x.axpy(dlam, z2)
         lam += dlam

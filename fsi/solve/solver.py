@@ -9,6 +9,7 @@ import logging
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
@@ -67,12 +68,18 @@ class ScaledParameterSystem(ParameterSystem):
     """The sweep seen by arclength continuation: parameter s in [0, 1] maps to
     start + s (end - start), so that the parameter and the (scaled) state weigh alike."""
 
-    def __init__(self, problem, coefficients, key, start: float, end: float):
+    def __init__(self, problem, coefficients, key, start: float, end: float,
+                 fields: list | None = None):
         super().__init__(problem, coefficients, key)
         self.start, self.span = start, end - start
+        self._fields = fields
         self.current_parameter = 0.0
         self._r = problem.b.duplicate()
         self._ksp = problem.snes.getKSP()
+
+    def fields(self) -> list | None:
+        """The owned indices of each part of the state (the arclength metric's fields)."""
+        return self._fields
 
     def value(self, s: float) -> float:
         return self.start + s * self.span
@@ -296,12 +303,24 @@ def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport
     return None
 
 
+def _owned_parts(disc) -> list:
+    """The owned indices of each named part of the state, into its PETSc vector."""
+    W = disc.state.function_space
+    owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
+    out = []
+    for i in disc.parts.values():
+        if i is not None:
+            dofs = np.asarray(W.sub(i).collapse()[1])
+            out.append(np.sort(dofs[dofs < owned]).astype(np.int32))
+    return out
+
+
 def _arclength_sweep(solver: Solver, on_value, start: float, end: float) -> None:
     """From start to end along the solution branch, through folds; every step is recorded,
     and the end value is solved exactly."""
     sw = solver.scene.sweep
     system = ScaledParameterSystem(solver.problem, solver.disc.coefficients, sw.parameter,
-                                   start, end)
+                                   start, end, fields=_owned_parts(solver.disc))
     control = ArclengthControl(step=0.1, max_step=0.25, min_step=1e-4,
                                tol=solver.scene.solver.atol * 10)
 
