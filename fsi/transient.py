@@ -14,6 +14,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from fsi import checkpoint
+from fsi.report.contact import summary_block as contact_summary
 from fsi.report.observables import displaced_volume, membrane_profile, observables
 from fsi.report.output import FieldSeries, Results, scene_toml
 from fsi.report.periodic import periodic
@@ -27,7 +28,8 @@ log = logging.getLogger(__name__)
 
 # The columns of timeseries.csv (after time, step and Newton iterations), as the scene has them.
 QUANTITIES = ("max_deflection", "min_gap", "displaced_volume", "pressure_drop", "flow_rate",
-              "drag", "lift", "displacement_A_x", "displacement_A_y", "min_mesh_jacobian")
+              "drag", "lift", "displacement_A_x", "displacement_A_y", "min_mesh_jacobian",
+              "contact_length", "contact_area", "contact_force", "closed")
 # Quantities whose periodic state summary.json reports.
 PERIODIC = ("max_deflection", "displaced_volume", "pressure_drop", "flow_rate", "drag", "lift",
             "displacement_A_x", "displacement_A_y")
@@ -49,6 +51,15 @@ def row_of(disc, t: float, dt: float, iterations: int) -> dict:
         keep = [k for k in keep if k not in ("pressure_drop", "flow_rate")]
     return {"time": t, "step": dt, "newton_iterations": iterations,
             **{k: obs[k] for k in keep}}
+
+
+def closing_time(rows: list[dict]) -> dict:
+    """A valve's closing in time: the first time the wall touches the floor (the step's end;
+    None if it never does); {} without contact."""
+    if "contact_force" not in rows[-1]:
+        return {}
+    touching = [r["time"] for r in rows if r.get("contact_force")]
+    return {"closing_time_s": touching[0] if touching else None}
 
 
 def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
@@ -90,6 +101,8 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             "scheme": scene.time.scheme,
             "adaptive": scene.time.adaptive,
             **{k: last[k] for k in QUANTITIES if k in last},
+            **contact_summary(last),
+            **closing_time(rows),
             "periodic": {k: p for k in PERIODIC if k in last
                          for p in [periodic([r["time"] for r in rows], [r[k] for r in rows])]
                          if p is not None},

@@ -19,12 +19,14 @@ def _solid_alone(**overrides):
     return coarse(**{"fluid.inlet_velocity": 0.0, **overrides})
 
 
-def _clamp_reaction_y(disc) -> float:
-    """The clamps' vertical force on the wall (N/m): the residual's y-rows of the clamped
-    dofs assembled without the conditions (the force they add to hold the wall there)."""
+def _clamp_reaction(disc) -> float:
+    """The clamps' vertical force on the wall (N/m in 2D, N in 3D, both halves of a
+    half-width mesh): the residual's vertical rows of the clamped dofs assembled without the
+    conditions (the force they add to hold the wall there)."""
     W = disc.state.function_space
     i = disc.parts["displacement"]
-    V, parent = W.sub(i).sub(1).collapse()
+    dim = disc.mesh.mesh.geometry.dim
+    V, parent = W.sub(i).sub(dim - 1).collapse()
     fdim = disc.mesh.mesh.topology.dim - 1
     facets = disc.mesh.facet_tags.find(Marker.CLAMP)
     dofs = fem.locate_dofs_topological(V, fdim, facets)
@@ -32,7 +34,9 @@ def _clamp_reaction_y(disc) -> float:
     b = fem.assemble_vector(fem.form(disc.residual))
     b.scatter_reverse(la.InsertMode.add)
     local = float(np.sum(b.array[np.asarray(parent)[dofs]]))
-    return disc.mesh.mesh.comm.allreduce(local) * disc.scales.stress * disc.scales.length
+    mirror = 2.0 if disc.domain.half_width else 1.0
+    return (disc.mesh.mesh.comm.allreduce(local) * mirror * disc.scales.stress
+            * disc.scales.length ** (dim - 1))
 
 
 @pytest.mark.parametrize("pe", [16e3, 40e3])
@@ -56,10 +60,33 @@ def test_contact_onset_gap_and_force_balance_without_flow(pe, comm):
     assert obs["closed"] == 1.0 and obs["contact_length"] > 0.1 * L
     assert obs["min_gap"] >= 0.99 * gap
     assert obs["min_gap"] <= 1.05 * gap
-    clamps = _clamp_reaction_y(disc)
+    clamps = _clamp_reaction(disc)
     load = pe * L  # a follower pressure on a surface with fixed ends: its vertical resultant
     assert obs["contact_force"] > 0.1 * load
     assert abs(obs["contact_force"] + clamps - load) <= 5e-3 * load
+
+
+def test_contact_in_3d_holds_the_gap_and_balances_the_load(comm):
+    """channel-3d's membrane (3 mm wide, coarse, half the width meshed) pushed onto the floor
+    without flow: a contact patch whose force and the clamps' reactions balance pe L W."""
+    from conftest import ROOT
+    from fsi.report.observables import observables
+    from fsi.scene import apply_overrides, load
+
+    scene = apply_overrides(load(ROOT / "demos" / "channel_3d.toml"), {
+        "fluid.inlet_velocity": 0.0, "geometry.W": 3e-3, "load.external_pressure": 40e3,
+        "sweep.parameter": "load.external_pressure", "sweep.values": [20e3, 40e3]})
+    solver = build(scene, comm)
+    reports = []
+    solve_scene(solver, lambda v, r, its: reports.append(r))
+    assert all(r.converged for r in reports)
+    disc = solver.disc
+    obs = observables(disc)
+    assert obs["contact_area"] > 0 and obs["contact_force"] > 0 and obs["closed"] == 0.0
+    assert obs["min_gap"] >= 0.99 * 0.005 * H
+    load_total = 40e3 * L * 3e-3
+    clamps = _clamp_reaction(disc)
+    assert abs(obs["contact_force"] + clamps - load_total) <= 5e-3 * load_total
 
 
 def test_contact_length_of_a_parabolic_gap():
@@ -163,3 +190,18 @@ def test_arclength_through_closure(shared_tmp):
                   write_fields=False)
     assert abs(arc["closing_pressure"] - natural["closing_pressure"]) \
         <= 5e-3 * natural["closing_pressure"]
+
+
+def test_valve_closes_in_time_to_its_steady_leakage(shared_tmp):
+    """The control pressure stepped to 40 kPa at t = 0: the membrane closes in a few ms
+    (closing_time_s), and the leakage it settles to is the steady valve's at 40 kPa."""
+    coarse_40 = {"mesh.membrane_cells": 1, "load.external_pressure": 40e3}
+    steady = run(_valve(**coarse_40, **{"sweep.values": [0.0, 20e3, 30e3, 40e3]}),
+                 shared_tmp / "steady", write_fields=False)
+    timed = run(_valve(**coarse_40, **{
+        "sweep.parameter": "", "sweep.values": [], "wall.density": 965.0, "time.end": 0.01,
+        "time.step": 5e-4, "time.initial": "steady", "time.external_pressure": "step 0"}),
+        shared_tmp / "time", write_fields=False)
+    assert timed["status"] == "done" and timed["closed"] is True
+    assert 0.0 < timed["closing_time_s"] < 0.01
+    assert timed["leakage"] == pytest.approx(steady["leakage"], rel=1e-3)

@@ -258,8 +258,9 @@ _HEADLINE = [("max_deflection", "max deflection", "m"), ("min_gap", "min gap", "
 
 def headline(values: dict) -> str:
     """'max deflection 1.2e-05 m, pressure drop ...' from observables or a summary."""
-    three_d = values.get("dimension") == 3  # a duct's flow rate is a volume flux
-    parts = [f"{text} {values[k]:.6g} {'m^3/s' if three_d and k == 'flow_rate' else unit}"
+    three_d = values.get("dimension") == 3
+    in_3d = {"flow_rate": "m^3/s", "contact_force": "N"}  # a duct's flux, a patch's force
+    parts = [f"{text} {values[k]:.6g} {in_3d.get(k, unit) if three_d else unit}"
              for k, text, unit in _HEADLINE if values.get(k) is not None]
     out = values.get("max_outward_deflection")
     if out is not None and out > (values.get("max_deflection") or 0.0):
