@@ -30,8 +30,9 @@ SMOKE = {"mesh.membrane_cells": 1, "geometry.Lu": 2e-3, "geometry.Ld": 2e-3,
          "sweep.values": [0.0, 15e3, 21e3, 23e3, 30e3]}
 
 
-def fsi_run(out: Path, sets: dict) -> tuple[dict, float]:
-    cmd = ["fsi", "run", str(DEMO), "--out", str(out), "--quiet", "--no-fields"]
+def fsi_run(out: Path, sets: dict, ranks: int = 1) -> tuple[dict, float]:
+    cmd = (["mpirun", "-n", str(ranks)] if ranks > 1 else []) + [
+        "fsi", "run", str(DEMO), "--out", str(out), "--quiet", "--no-fields"]
     for k, v in sets.items():
         cmd += ["--set", f"{k}={json.dumps(v)}"]
     t0 = time.perf_counter()
@@ -92,6 +93,15 @@ def main(argv=None) -> int:
     print(f"demo: converged {s['converged']}, closing pressure {s.get('closing_pressure')}, "
           f"solve {s['solve_time_s']:.1f} s")
 
+    # The same on two MPI ranks: every reported number alike.
+    if not args.smoke:
+        s2, _ = fsi_run(out / "demo_2_ranks", base, ranks=2)
+        keys = ["closing_pressure", "leakage", "contact_length", "contact_force",
+                "max_deflection", "flow_rate"]
+        report["demo"]["two_ranks_max_relative_difference"] = max(
+            abs(s2[k] - s[k]) / abs(s[k]) for k in keys)
+        report["demo"]["two_ranks_solve_time_s"] = s2["solve_time_s"]
+
     # The closing pressure on three meshes, swept densely around it.
     conv = []
     for label, sets in MESHES[:2] if args.smoke else MESHES:
@@ -138,7 +148,11 @@ def write_docs(path: Path, report: dict) -> None:
         f"{_fmt(demo['leakage_m2_s'])} m^2/s (lubrication through the contact, "
         f"g^3 p_in / (12 eta l): {_fmt(demo['lubrication_m2_s'])} m^2/s), "
         f"{demo['newton_iterations']} Newton iterations, "
-        f"solve {demo['solve_time_s']:.1f} s (whole `fsi run` {demo['wall_time_s']:.1f} s).",
+        f"solve {demo['solve_time_s']:.1f} s (whole `fsi run` {demo['wall_time_s']:.1f} s)."
+        + (f" On 2 MPI ranks every reported number is the same to "
+           f"{demo['two_ranks_max_relative_difference']:.1e} (relative; solve "
+           f"{demo['two_ranks_solve_time_s']:.1f} s)."
+           if "two_ranks_max_relative_difference" in demo else ""),
         "", "Closing curve:", "",
         table(demo["curve"], [("control_pressure_Pa", "control pressure (Pa)"),
                               ("flow_rate_m2_s", "flow rate (m^2/s)"),
