@@ -243,3 +243,13 @@ def test_lifting_is_skipped_only_when_the_boundary_values_hold():
     assert problem._lifting_needed(x)
     solve_scene(solver)
     assert not problem._lifting_needed(solver.disc.state.x.petsc_vec)
+
+
+def test_reduced_model_of_a_closed_pressure_driven_valve_says_collapsed():
+    """A pressure-driven duct whose roof the control pressure has pressed onto the floor: no
+    flow rate carries the inlet pressure, and the model says so instead of failing."""
+    scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / "channel_3d.toml"), {
+        "geometry.W": 1e-3, "fluid.viscosity": 0.05, "fluid.inlet_velocity": 0.0,
+        "fluid.inlet_pressure": 1e3, "load.external_pressure": 100e3})
+    r = model.solve(scene)
+    assert r["status"] == "collapsed" and "closed" in r["why"]

@@ -133,5 +133,7 @@ def pressure_controlled(segments: list[Segment], dp: float, eta: float, pe: floa
         hi *= 2
     while excess(lo) > 0 and lo > Q0 * 1e-12:
         lo /= 10
+    if excess(lo) > 0:  # even a vanishing flow needs more than dp: the gap is closed
+        raise Collapsed(f"the gap is closed for any flow at external {pe:.4g} Pa")
     Q = brentq(excess, lo, hi, xtol=1e-15 * Q0, rtol=1e-13, maxiter=200)
     return flow_controlled(segments, Q, eta, pe, stations)
