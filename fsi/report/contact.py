@@ -96,4 +96,3 @@ def closing_pressure(rows: list[dict], parameter: str, touching: float) -> float
         return float(hi)
     at = np.polyval(np.polyfit(gaps, values, len(free) - 1), touching)
     return float(min(max(at, lo), hi))
-
