@@ -260,8 +260,10 @@ def headline(values: dict) -> str:
     """'max deflection 1.2e-05 m, pressure drop ...' from observables or a summary."""
     three_d = values.get("dimension") == 3
     in_3d = {"flow_rate": "m^3/s", "contact_force": "N"}  # a duct's flux, a patch's force
+    touching = bool(values.get("contact_force"))  # contact is news only where it acts
     parts = [f"{text} {values[k]:.6g} {in_3d.get(k, unit) if three_d else unit}"
-             for k, text, unit in _HEADLINE if values.get(k) is not None]
+             for k, text, unit in _HEADLINE if values.get(k) is not None
+             and (touching or not k.startswith("contact_"))]
     out = values.get("max_outward_deflection")
     if out is not None and out > (values.get("max_deflection") or 0.0):
         parts.insert(1, f"bulge out of the channel {out:.6g} m")  # the flow's own pressure
