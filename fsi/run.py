@@ -22,7 +22,7 @@ from fsi.reduced.model import summary_block as reduced_model
 from fsi.report import lines
 from fsi.report.contact import closing_pressure
 from fsi.report.contact import summary_block as contact_summary
-from fsi.report.observables import headline, membrane_profile, observables
+from fsi.report.observables import headline, max_deflection, membrane_profile, observables
 from fsi.report.output import Results, scene_toml
 from fsi.report.plots import plot_results
 from fsi.scene import CONTINUABLE, Scene, SceneError, at_sweep_value, check_resumable
@@ -239,7 +239,7 @@ def contact_hint(disc) -> str:
     valve (docs/valve.md); '' otherwise. `disc` holds the last converged state."""
     if disc.contact is None or not disc.domain.profile:
         return ""
-    gap = observables(disc)["min_gap"] / disc.scales.length
+    gap = disc.domain.dims.H - max_deflection(*membrane_profile(disc)) / disc.scales.length
     if gap > 3.0 * disc.contact.touching:
         return ""
     return (f" The wall was at the floor: the fluid cells squeezed into the contact gap limit "

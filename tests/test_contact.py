@@ -2,7 +2,9 @@
 
 import numpy as np
 import pytest
+import ufl
 from dolfinx import fem, la
+from mpi4py import MPI
 
 from conftest import coarse
 from fsi.report.contact import closing_pressure, contact_length
@@ -12,6 +14,7 @@ from fsi.solve import build, solve_scene
 from geometry import Marker
 
 H, L = 200e-6, 1e-3
+MPI_SELF = MPI.COMM_SELF
 
 
 def _solid_alone(**overrides):
@@ -205,3 +208,58 @@ def test_valve_closes_in_time_to_its_steady_leakage(shared_tmp):
     assert timed["status"] == "done" and timed["closed"] is True
     assert 0.0 < timed["closing_time_s"] < 0.01
     assert timed["leakage"] == pytest.approx(steady["leakage"], rel=1e-3)
+
+
+def test_contact_law_starts_where_touching_says_and_holds_the_gap():
+    """The floor's pressure: 0 beyond `touching` (gap + w/2), C1 over the ramp, and past it
+    k (gap - distance), so that the wall is held at the gap less p / k."""
+    from dolfinx.mesh import create_unit_square
+
+    from forms.contact import contact_pressure
+    from fsi.discretisation.walls import CONTACT_RAMP, Contact
+
+    msh = create_unit_square(MPI_SELF, 1, 1)
+    gap, k = 0.01, 50.0
+    w = CONTACT_RAMP * gap
+    touching = Contact(gap=gap, stiffness=1.0, quadrature_degree=2).touching
+
+    def p(distance):
+        return fem.assemble_scalar(fem.form(contact_pressure(
+            fem.Constant(msh, distance), gap, k, w) * ufl.dx(domain=msh)))
+
+    assert p(touching * (1 + 1e-9)) == 0.0 and p(touching * (1 - 1e-6)) > 0.0
+    assert p(touching - w) == pytest.approx(k * w / 2)  # the ramp's end, where it turns linear
+    for distance in (gap - w, 0.5 * gap):
+        assert p(distance) == pytest.approx(k * (gap - distance))
+    # C1: the slope from both sides of the ramp's ends agrees.
+    h = 1e-7 * gap
+    for at in (touching, touching - w):
+        left, right = (p(at) - p(at - h)) / h, (p(at + h) - p(at)) / h
+        assert left == pytest.approx(right, abs=1e-4 * k)
+
+
+def test_arclength_metric_weighs_each_field_by_its_share_of_the_tangent():
+    """Two fields of very different size in the first tangent count alike; without fields
+    every unknown counts 1/n."""
+    from petsc4py import PETSc
+
+    from fsi.solve.continuation import Metric
+
+    t = PETSc.Vec().createWithArray(np.array([1e3, 2e3, 1e-3, 0.0]), comm=MPI_SELF)
+    fields = [np.array([0, 1], dtype=np.int32), np.array([2, 3], dtype=np.int32)]
+    metric = Metric.of(t, fields)
+    share = [metric.dot(part, part) for part in _parts(t, fields)]
+    assert share == pytest.approx([0.5, 0.5], rel=1e-12)  # each field half of |t|^2 = 1
+    plain = Metric.of(t, None)
+    assert plain.dot(t, t) == pytest.approx(t.dot(t) / 4)
+
+
+def _parts(v, fields):
+    """v restricted to each field (zero elsewhere)."""
+    out = []
+    for idx in fields:
+        part = v.duplicate()
+        part.set(0.0)
+        part.array[idx] = v.array_r[idx]
+        out.append(part)
+    return out

@@ -59,6 +59,18 @@ class Discretisation:
         local = fem.assemble_scalar(self.compiled[name])
         return self.mesh.mesh.comm.allreduce(local, op=MPI.SUM)
 
+    def dofs_of(self, name: str, owned: bool = False) -> Optional[np.ndarray]:
+        """Where the named part sits in the state's local array (the owned entries only, the
+        PETSc vector's, with owned=True), or None for a part the state does not have."""
+        i = self.parts.get(name)
+        if i is None:
+            return None
+        W = self.state.function_space
+        dofs = np.asarray(W.sub(i).collapse()[1])
+        if owned:
+            dofs = np.sort(dofs[dofs < W.dofmap.index_map.size_local * W.dofmap.index_map_bs])
+        return dofs.astype(np.int32)
+
     def part(self, name: str) -> Optional[fem.Function]:
         i = self.parts.get(name)
         return None if i is None else self.state.sub(i).collapse()

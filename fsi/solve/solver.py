@@ -9,7 +9,6 @@ import logging
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
@@ -305,14 +304,8 @@ def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport
 
 def _owned_parts(disc) -> list:
     """The owned indices of each named part of the state, into its PETSc vector."""
-    W = disc.state.function_space
-    owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
-    out = []
-    for i in disc.parts.values():
-        if i is not None:
-            dofs = np.asarray(W.sub(i).collapse()[1])
-            out.append(np.sort(dofs[dofs < owned]).astype(np.int32))
-    return out
+    return [disc.dofs_of(name, owned=True) for name in disc.parts
+            if disc.parts[name] is not None]
 
 
 def _arclength_sweep(solver: Solver, on_value, start: float, end: float) -> None:

@@ -175,14 +175,8 @@ def _predict(clock: Clock, previous, before, dt: float, quadratic: bool) -> np.n
 
 def _watched_dofs(disc) -> np.ndarray:
     """The dofs of the displacement and the velocities (the pressures are set by them)."""
-    V = disc.state.function_space
-    out = []
-    for name in ("displacement", "velocity", "wall_velocity"):
-        i = disc.parts.get(name)
-        if i is not None:
-            _, dofs = V.sub(i).collapse()
-            out.append(np.asarray(dofs))
-    return np.concatenate(out)
+    parts = [disc.dofs_of(name) for name in ("displacement", "velocity", "wall_velocity")]
+    return np.concatenate([dofs for dofs in parts if dofs is not None])
 
 
 def _local_error(x, predicted, watched, comm) -> float:
