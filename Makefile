@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow transient valve-step valve scaling container clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow reduced-2d transient valve-step valve scaling container clean
 
 setup:
 	bash scripts/setup
@@ -65,6 +65,11 @@ channel-3d: setup
 # (mesh convergence, Δp–Q both ways, geometry variations); regenerates docs/shallow_channel.md.
 shallow: setup
 	$(ENV) python benchmarks/shallow_channel.py --out results/shallow --docs docs/shallow_channel.md
+
+# The plane channel's reduced model (a clamped beam over lubrication flow) against the 2D FSI
+# solve on six sweeps; regenerates the tables of docs/reduced_2d.md. About half a minute.
+reduced-2d: setup
+	$(ENV) python benchmarks/reduced_2d.py --out results/reduced_2d --docs docs/reduced_2d.md
 
 # Turek & Hron's unsteady cases CSM3, CFD3, FSI3, FSI2 on two meshes and two steps (3-4 h on one
 # core: FSI3 and FSI2 are most of it); rows added to results/transient/transient.json.

@@ -256,6 +256,8 @@ def first_guess(scene: Scene, block: dict | None = None):
     block = block if block is not None else reduced_model(scene)
     if block is None or block.get("status") != "ok" or block["outside_validity"]:
         return None
+    if block.get("channel") == "plane":  # not built: a plane channel solves from rest in ~5
+        return None
     from fsi.reduced.guess import filler
 
     return filler(scene, block)

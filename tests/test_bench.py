@@ -141,3 +141,23 @@ def test_valve_smoke(tmp_path):
     assert saved["contact_gap"][0]["converged"]
     text = docs.read_text()
     assert "old" not in text and "| control pressure (Pa) |" in text
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
+def test_reduced_2d_smoke(tmp_path):
+    """The plane reduced model's benchmark on a coarse mesh: its two first cases reach the
+    JSON and the docs block, the model beside the FSI solve in every row."""
+    bench = load_script(ROOT / "benchmarks" / "reduced_2d.py")
+    docs = tmp_path / "reduced_2d.md"
+    docs.write_text("# Reduced\n\n<!-- reduced-2d:begin -->\nold\n<!-- reduced-2d:end -->\n")
+    assert bench.main(["--smoke", "--out", str(tmp_path / "out"), "--docs", str(docs)]) == 0
+    saved = json.loads((tmp_path / "out" / "reduced_2d.json").read_text())
+    paper, thin = saved["cases"]
+    assert all("deflection_err" in r and "wall_dp_err" in r for r in paper["rows"])
+    # The thin wall, where the model holds: close to the solve even on the coarse mesh
+    # (measured: deflection within 1 %, the drop over the wall within 2.2 %, lubrication's
+    # own error at a gap that narrows by 0.3 H over 5 H).
+    for r in thin["rows"]:
+        assert abs(r["deflection_err"]) < 2 and abs(r["wall_dp_err"]) < 3
+    text = docs.read_text()
+    assert "old" not in text and "| FSI deflection µm |" in text

@@ -23,7 +23,7 @@ ALLOWED = {
     "report": {"scene", "fem", "discretisation", "theory"},
     # How good a result is: solves again (estimate, target, fit) and reads the observables.
     "accuracy": {"scene", "fem", "devices", "discretisation", "solve", "report", "theory"},
-    # The reduced-order model: lubrication and the wall's cross-sections, no 3D solve.
+    # The reduced-order model: lubrication and the wall (cross-sections, a beam), no FSI solve.
     "reduced": {"scene", "fem", "theory", "devices"},
     "top": {"theory", "analysis", "scene", "fem", "devices", "discretisation", "solve",
             "report", "accuracy", "reduced"},

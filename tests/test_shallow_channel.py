@@ -187,7 +187,7 @@ def test_estimate_command():
     assert done.returncode == 0, done.stderr
     assert "reduced model (plate cross-sections" in done.stdout
     assert len(done.stdout.splitlines()) == 2 + 8
-    bad = subprocess.run(cmd[:-1] + [str(ROOT / "demos" / "microchannel_2d.toml")],
+    bad = subprocess.run(cmd[:-1] + [str(ROOT / "demos" / "turek_fsi1.toml")],
                          capture_output=True, text=True, env=env_for_subprocess(), cwd=ROOT)
     assert bad.returncode == 2
     assert bad.stderr.strip().count("\n") == 0 and "reduced model is for" in bad.stderr

@@ -90,6 +90,10 @@ class Device:
     # cross-sections leave out of this device; None where the model does not apply.
     sections: Optional[Callable[[Scene], list[tuple[float, str]]]] = None
     reduced_caveat: str = ""
+    # How the compliant wall bends in the reduced model: "across" the width, each section
+    # on its own (a 3D duct's roof: fsi.reduced.walls), or "along" the flow, one clamped
+    # beam over the whole segment (a plane channel: fsi.reduced.beam).
+    roof_bends: str = "across"
 
     def convergence_order(self, scene: Scene) -> float:
         return self.order(scene) if callable(self.order) else self.order
@@ -162,3 +166,14 @@ def scaled_dims(scene: Scene, scales: Scales, Lu: float = 0.0, Ld: float = 0.0) 
 def size_factor(scene: Scene) -> float:
     """Every cell size is multiplied by this: halved mesh.refinement times."""
     return 0.5**scene.mesh.refinement
+
+
+def membrane_sections(scene: Scene) -> list[tuple[float, str]]:
+    """The reduced model's channel of a membrane between rigid ducts (Device.sections)."""
+    g = scene.geometry
+    return [(g.Lu, "rigid"), (g.L, "roof"), (g.Ld, "rigid")]
+
+
+def cell_type(scene: Scene, default: str) -> str:
+    """mesh.cell_type, or the device's `default` where the scene leaves it to the device."""
+    return default if scene.mesh.cell_type == "auto" else scene.mesh.cell_type

@@ -8,7 +8,7 @@ import math
 
 from mpi4py import MPI
 
-from fsi.devices.base import Device, Domain, size_factor
+from fsi.devices.base import Device, Domain, membrane_sections, size_factor
 from fsi.devices.sizes import Cells, graded, lengths_in, size_at, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
@@ -86,6 +86,8 @@ DEVICE = Device(
     cells=cells,
     pressure_inlet=True,
     floor=True,
+    sections=membrane_sections,
+    roof_bends="along",
     # Halving every cell of the paper scene (m1 f1 -> m2 -> m4 -> m8, corner factor 8):
     # max deflection and pressure drop both converge at 1.5 (docs/error_estimate.md).
     order=1.5,

@@ -15,8 +15,9 @@ from fsi.reduced.lubrication import (
     flow_controlled,
     pressure_controlled,
 )
+from fsi.reduced import plane
 from fsi.reduced.walls import plate_section, strip_section
-from fsi.scene import Scene
+from fsi.scene import Scene, SceneError
 from fsi.theory import shallow_channel as theory
 from fsi.theory.rigid_channel import mortensen_factor
 
@@ -85,6 +86,11 @@ def validity(scene: Scene, bulge: float, flow: float) -> list[str]:
 def solve(scene: Scene, wall: str = "auto", stations: int = 65) -> dict:
     """The reduced model's answer: pressure drop, flow rate, the roof's bulge, the pressure
     and bulge along the channel, and what the model assumes that the scene breaks."""
+    if _device(scene).roof_bends == "along":
+        if wall != "auto":
+            raise SceneError(f"--wall {wall}: a plane channel's wall is a beam along the "
+                             "flow; only 'auto' applies")
+        return plane.solve(scene, stations)
     t0 = time.perf_counter()
     g, f = scene.geometry, scene.fluid
     segs, used = segments(scene, wall)
@@ -133,7 +139,8 @@ def theory_pressure_drop(scene: Scene, Q: float) -> float:
     return theory.pressure_drop(Q, g.W, g.H, scene.fluid.viscosity, g.L, beta)
 
 
-QUANTITIES = ("pressure_drop", "flow_rate", "max_outward_deflection", "max_deflection")
+QUANTITIES = ("pressure_drop", "flow_rate", "max_outward_deflection", "max_deflection",
+              "max_slope")
 
 
 def _with_theory(scene: Scene, r: dict) -> dict:
@@ -176,12 +183,18 @@ def summary_block(scene: Scene) -> dict | None:
 
 def table(result: dict) -> str:
     """What `fsi estimate` prints."""
-    lines = [f"reduced model ({result['wall']} cross-sections, lubrication flow with the side "
-             "walls' drag), "
-             f"{result['time_s'] * 1e3:.1f} ms"]
+    plane_wall = result.get("channel") == "plane"
+    if plane_wall:
+        what = ("rigid walls, plane Poiseuille flow" if result["wall"] == "rigid" else
+                f"a clamped {result['wall']} along the flow over lubrication flow")
+    else:
+        what = (f"{result['wall']} cross-sections, lubrication flow with the side walls' "
+                "drag")
+    lines = [f"reduced model ({what}), {result['time_s'] * 1e3:.1f} ms"]
     rows = result.get("sweep") or [result]
     head = f"{'value':>12s} " if "sweep" in result else ""
-    lines.append(head + f"{'dp (Pa)':>12s} {'Q (m^3/s)':>12s} {'bulge (m)':>12s} "
+    flux = "q (m^2/s)" if plane_wall else "Q (m^3/s)"
+    lines.append(head + f"{'dp (Pa)':>12s} {flux:>12s} {'bulge (m)':>12s} "
                  f"{'theory dp':>12s}")
     for r in rows:
         if r["status"] != "ok":

@@ -207,7 +207,7 @@ def _sweep(folder: Path, rows: list[dict], key: str, reduced: list[dict] = ()) -
     panels = []
     for c, text, scale in shown:
         series = [raster.Series(v, np.array([r[c] * scale for r in rows]), colours[0],
-                                "3D solve" if reduced else "", markers=True)]
+                                "FSI solve" if reduced else "", markers=True)]
         if reduced and all(c in r for r in reduced):
             series.append(raster.Series(np.array([r["value"] for r in reduced]),
                                         np.array([r[c] * scale for r in reduced]), colours[1],

@@ -145,7 +145,8 @@ class Canvas:
 
 def nice_ticks(lo: float, hi: float, target: int = 6) -> np.ndarray:
     """Round tick values covering [lo, hi]: steps of 1, 2 or 5 times a power of ten."""
-    if not hi > lo:  # one value: a span around it
+    # One value (or values alike to round-off: a held inlet pressure): a span around it.
+    if not hi - lo > 1e-9 * max(abs(lo), abs(hi)):
         span = abs(lo) * 0.1 or 1.0
         lo, hi = lo - span, hi + span
     raw = (hi - lo) / target

@@ -1,5 +1,5 @@
 """For notebooks and reports: find the checkout, load its demo and benchmark scripts as
-modules, and rewrite the generated block of a report."""
+modules, rewrite the generated block of a report, and write its tables."""
 
 from __future__ import annotations
 
@@ -46,3 +46,23 @@ def publish(result: dict, text: str, json_path: Path, docs: Path | None, block: 
     print(text)
     if docs:
         replace_generated(docs, block, text)
+
+
+def markdown_table(rows: list[dict], columns: list[tuple[str, str]]) -> str:
+    """A markdown table of `rows` (dicts): one column per (key, heading); a missing value is
+    "-", a float has four significant digits."""
+    head = "| " + " | ".join(c for _, c in columns) + " |"
+    rule = "|" + "---|" * len(columns)
+    body = ["| " + " | ".join(cell(r.get(k)) for k, _ in columns) + " |" for r in rows]
+    return "\n".join([head, rule, *body])
+
+
+def cell(v) -> str:
+    """One table cell: "-" for None, yes/no, four significant digits."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
