@@ -40,23 +40,6 @@ def fsi_run(out: Path, sets: dict, ranks: int = 1) -> tuple[dict, float]:
     return json.loads((out / "summary.json").read_text()), time.perf_counter() - t0
 
 
-def table(rows: list[dict], columns: list[tuple[str, str]]) -> str:
-    head = "| " + " | ".join(c for _, c in columns) + " |"
-    rule = "|" + "---|" * len(columns)
-    body = ["| " + " | ".join(_fmt(r.get(k)) for k, _ in columns) + " |" for r in rows]
-    return "\n".join([head, rule, *body])
-
-
-def _fmt(v) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true")
@@ -138,6 +121,9 @@ def main(argv=None) -> int:
 
 
 def write_docs(path: Path, report: dict) -> None:
+    from fsi.report.scripts import cell as _fmt
+    from fsi.report.scripts import markdown_table as table
+
     demo = report["demo"]
     text = path.read_text() if path.exists() else ""
     begin, end = "<!-- valve:begin -->", "<!-- valve:end -->"

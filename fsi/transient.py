@@ -29,7 +29,7 @@ log = logging.getLogger(__name__)
 # The columns of timeseries.csv (after time, step and Newton iterations), as the scene has them.
 QUANTITIES = ("max_deflection", "min_gap", "displaced_volume", "pressure_drop", "flow_rate",
               "drag", "lift", "displacement_A_x", "displacement_A_y", "min_mesh_jacobian",
-              "contact_length", "contact_area", "contact_force", "closed")
+              "contact_length", "contact_area", "contact_width", "contact_force", "closed")
 # Quantities whose periodic state summary.json reports.
 PERIODIC = ("max_deflection", "displaced_volume", "pressure_drop", "flow_rate", "drag", "lift",
             "displacement_A_x", "displacement_A_y")

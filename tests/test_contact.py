@@ -80,12 +80,20 @@ def test_contact_in_3d_holds_the_gap_and_balances_the_load(comm):
         "fluid.inlet_velocity": 0.0, "geometry.W": 3e-3, "load.external_pressure": 40e3,
         "sweep.parameter": "load.external_pressure", "sweep.values": [20e3, 40e3]})
     solver = build(scene, comm)
-    reports = []
-    solve_scene(solver, lambda v, r, its: reports.append(r))
+    reports, widths = [], []
+    solve_scene(solver, lambda v, r, its: (reports.append(r),
+                                           widths.append(observables(solver.disc))))
     assert all(r.converged for r in reports)
     disc = solver.disc
     obs = observables(disc)
-    assert obs["contact_area"] > 0 and obs["contact_force"] > 0 and obs["closed"] == 0.0
+    assert obs["contact_area"] > 0 and obs["contact_force"] > 0
+    # Held at the side walls, the membrane touches across part of the width only: the duct
+    # stays open beside them (closed 0), and more of it shuts at the higher pressure.
+    first, last = (o["contact_width"] for o in widths)
+    assert 0.0 <= first < last < 1.0 and obs["closed"] == 0.0
+    # The patch is no wider than that fraction of W (sampled every W/40: up to two samples'
+    # worth more) nor longer than L.
+    assert obs["contact_area"] <= (last + 2 / 40) * 3e-3 * L
     assert obs["min_gap"] >= 0.99 * 0.005 * H
     load_total = 40e3 * L * 3e-3
     clamps = _clamp_reaction(disc)

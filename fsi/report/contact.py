@@ -9,9 +9,12 @@ import ufl
 
 from fsi.discretisation import walls
 from fsi.discretisation.system import Discretisation
+from fsi.fem.conditions import facet_extent
+from fsi.report import lines
+from geometry import Marker
 
 # What a row (and a run's summary) reports of the contact, when the scene has one.
-CONTACT_KEYS = ("contact_length", "contact_area", "contact_force")
+CONTACT_KEYS = ("contact_length", "contact_area", "contact_width", "contact_force")
 
 
 def summary_block(last: dict) -> dict:
@@ -47,8 +50,9 @@ def contact_length(disc: Discretisation, X, d) -> float:
 
 def contact_observables(disc: Discretisation, X, d) -> dict:
     """From the membrane profile (X, d): contact_length (2D) or contact_area (3D, both
-    halves of a half-width mesh), the floor's total force on the wall contact_force (N/m in
-    2D, N in 3D) and closed (1 or 0: a row of numbers); {} without contact."""
+    halves of a half-width mesh) and contact_width (3D: the fraction of the width shut), the
+    floor's total force on the wall contact_force (N/m in 2D, N in 3D) and closed (1 or 0: a
+    row of numbers); {} without contact."""
     contact = disc.contact
     if contact is None:
         return {}
@@ -69,10 +73,27 @@ def contact_observables(disc: Discretisation, X, d) -> dict:
         pushed = ufl.conditional(ufl.gt(pressure, 0.0), 1.0, 0.0)
         area = disc.integral("contact_area", lambda: pushed * dA)
         out["contact_area"] = area * s.length**2 * mirror
-        # Closing a duct takes a patch across its whole width (not measured yet: reported
-        # as open).
-        out["closed"] = 0.0
+        # Closing a duct takes a patch across its whole width: a rectangular duct's membrane,
+        # held at the side walls, never seals the corners beside them.
+        out["contact_width"] = contact_width(disc)
+        out["closed"] = float(out["contact_width"] >= 1.0)
     return out
+
+
+def contact_width(disc: Discretisation, stations: int = 41) -> float:
+    """3D: the largest fraction of the duct's width along which the wall's underside touches
+    (is closer to the floor than the contact's `touching` distance), over `stations` lines
+    across the width along the membrane; lines.POINTS points a line, so it is resolved to
+    1/(POINTS - 1). 1: the duct is shut there."""
+    d = disc.domain.dims
+    # The underside's own extent: a scene without flow meshes the wall alone (no inlet).
+    y = np.linspace(*facet_extent(disc.mesh, Marker.INTERFACE, axis=1), lines.POINTS)
+    xs = np.linspace(-d.L / 2, d.L / 2, stations)
+    pts = np.vstack([np.column_stack([np.full(len(y), x), y, np.full(len(y), d.H)])
+                     for x in xs])
+    u = lines.sample(disc, "displacement", pts).reshape(stations, len(y), -1)
+    touching = d.H + u[:, :, 2] <= disc.contact.touching
+    return float(touching.mean(axis=1).max())
 
 
 def closing_pressure(rows: list[dict], parameter: str, touching: float) -> float | None:

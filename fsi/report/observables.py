@@ -253,7 +253,9 @@ _HEADLINE = [("max_deflection", "max deflection", "m"), ("min_gap", "min gap", "
              ("pressure_drop", "pressure drop", "Pa"), ("flow_rate", "flow rate", "m^2/s"),
              ("drag", "drag", "N/m"), ("lift", "lift", "N/m"),
              ("mean_tension", "mean tension", "N/m"), ("contact_length", "contact length", "m"),
-             ("contact_area", "contact area", "m^2"), ("contact_force", "contact force", "N/m")]
+             ("contact_area", "contact area", "m^2"),
+             ("contact_width", "contact across", "of the width"),
+             ("contact_force", "contact force", "N/m")]
 
 
 def headline(values: dict) -> str:
