@@ -6,10 +6,11 @@ x along the channel, y across its width, z up: channel [-(Lu + L/2), L/2 + Ld] x
 centre. y0 = -W/2 for the whole width, or 0 for the half y >= 0 (the device is symmetric about
 y = 0; that plane is then tagged SYMMETRY).
 
-The plan (z = 0) is triangulated, fine over the membrane and coarser towards the ends, and
-extruded through the height in layers, then the membrane's part of the roof through t: a thin
-duct needs few cells across its height but many along it, and the extrusion keeps the fluid
-and the membrane conforming on their shared face.
+The plan (z = 0) is triangulated, fine over the membrane and coarser towards the ends
+(build_channel_3d), or made of rectangles graded toward the membrane's clamped edges
+(build_channel_3d_hex), and extruded through the height in layers, then the membrane's part
+of the roof through t: a thin duct needs few cells across its height but many along it, and
+the extrusion keeps the fluid and the membrane conforming on their shared face.
 """
 
 from __future__ import annotations
@@ -53,36 +54,87 @@ def build_channel_3d(dims: ChannelDims, W: float, h_membrane: float, h_far: floa
                 geo.extrude([roof], 0, 0, t, numElements=[membrane_layers])
             geo.synchronize()
 
-            def inside(xa, ya, za, xb, yb, zb, dim):
-                return [e[1] for e in model.getEntitiesInBoundingBox(
-                    xa - eps, ya - eps, za - eps, xb + eps, yb + eps, zb + eps, dim=dim)]
-
-            x0, x1, y0, y1 = xs[0], xs[-1], ys[0], ys[-1]
-            fluid = inside(x0, y0, 0, x1, y1, H, 3)
-            solid = inside(-L / 2, y0, H, L / 2, y1, H + t, 3)
-            interface = inside(-L / 2, y0, H, L / 2, y1, H, 2)
-            roof = [s for s in inside(x0, y0, H, x1, y1, H, 2) if s not in interface]
-            sidewalls = inside(x0, y1, 0, x1, y1, H, 2)
-            if not half:
-                sidewalls += inside(x0, y0, 0, x1, y0, H, 2)
-            clamp = (inside(-L / 2, y0, H, -L / 2, y1, H + t, 2)
-                     + inside(L / 2, y0, H, L / 2, y1, H + t, 2)
-                     + inside(-L / 2, y1, H, L / 2, y1, H + t, 2))
-            if not half:
-                clamp += inside(-L / 2, y0, H, L / 2, y0, H + t, 2)
-            groups = [
-                (Marker.INLET, inside(x0, y0, 0, x0, y1, H, 2), "inlet"),
-                (Marker.OUTLET, inside(x1, y0, 0, x1, y1, H, 2), "outlet"),
-                (Marker.WALL, inside(x0, y0, 0, x1, y1, 0, 2) + roof + sidewalls, "wall"),
-                (Marker.INTERFACE, interface, "interface"),
-                (Marker.CLAMP, clamp, "clamp"),
-                (Marker.TOP, inside(-L / 2, y0, H + t, L / 2, y1, H + t, 2), "top"),
-            ]
-            if half:
-                groups.append((Marker.SYMMETRY, inside(x0, 0, 0, x1, 0, H + t, 2),
-                               "symmetry"))
-            add_groups(model, 3, [(Marker.FLUID, fluid, "fluid"), (Marker.SOLID, solid, "solid")],
-                       groups)
+            _tag(model, xs, ys, H, L, t, half, eps)
             gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
             model.mesh.generate(3)
         return to_dolfinx(model, comm, gdim=3)
+
+
+def build_channel_3d_hex(dims: ChannelDims, W: float, along: list[list[float]],
+                         cross: list[float], fluid_layers: int, membrane_layers: int,
+                         half: bool = True, comm: MPI.Comm = MPI.COMM_WORLD) -> MeshResult:
+    """Structured hexahedra: a plan of rectangles extruded through H in `fluid_layers`
+    layers, then the membrane's part of the roof through t in `membrane_layers`. `along`:
+    the node fractions of the upstream duct, the membrane and the downstream duct, each from
+    its upstream end; `cross`: node fractions across the meshed width (0 at y0). Graded
+    toward the clamped edges, they resolve the membrane's bending boundary layers and the
+    fluid beside them with few cells."""
+    H, L, t, Lu, Ld = dims.H, dims.L, dims.t, dims.Lu, dims.Ld
+    xs = [-(Lu + L / 2), -L / 2, L / 2, L / 2 + Ld]
+    ys = [0.0, W / 2] if half else [-W / 2, W / 2]
+    eps = 1e-3 * min(H, L, t, W)
+    with gmsh_session(comm) as model:
+        if comm.rank == 0:
+            geo = model.geo
+            point, lines = (0, geo.addPoint(xs[0], ys[0], 0.0)), []
+            for k, fractions in enumerate(along):
+                if xs[k + 1] - xs[k] <= 0.0:
+                    continue  # no duct on that side
+                out = geo.extrude([point], xs[k + 1] - xs[k], 0, 0,
+                                  numElements=[1] * len(fractions), heights=fractions)
+                point, lines = out[0], lines + [out[1]]
+            # One extrusion of all segments (and then of all strips) keeps their shared
+            # edges and faces single, so the cells conform across them.
+            out = geo.extrude(lines, 0, ys[1] - ys[0], 0, numElements=[1] * len(cross),
+                              heights=cross, recombine=True)
+            plan = [e for e in out if e[0] == 2]
+            out = geo.extrude(plan, 0, 0, H, numElements=[fluid_layers], recombine=True)
+            tops = [out[i - 1] for i, e in enumerate(out) if e[0] == 3]
+            geo.synchronize()
+            roof = [e for e in tops if _centre_x(model, e) ** 2 < (L / 2) ** 2]
+            geo.extrude(roof, 0, 0, t, numElements=[membrane_layers], recombine=True)
+            geo.synchronize()
+            _tag(model, xs, ys, H, L, t, half, eps)
+            model.mesh.generate(3)
+        return to_dolfinx(model, comm, gdim=3)
+
+
+def _centre_x(model, entity) -> float:
+    xa, _, _, xb, _, _ = model.getBoundingBox(*entity)
+    return 0.5 * (xa + xb)
+
+
+def _tag(model, xs: list[float], ys: list[float], H: float, L: float, t: float, half: bool,
+         eps: float) -> None:
+    """The duct's fluid and membrane, its inlet, outlet, walls, the membrane's wetted
+    underside, clamped sides and loaded top (and the symmetry plane of a half width)."""
+    def inside(xa, ya, za, xb, yb, zb, dim):
+        return [e[1] for e in model.getEntitiesInBoundingBox(
+            xa - eps, ya - eps, za - eps, xb + eps, yb + eps, zb + eps, dim=dim)]
+
+    x0, x1, y0, y1 = xs[0], xs[-1], ys[0], ys[-1]
+    fluid = inside(x0, y0, 0, x1, y1, H, 3)
+    solid = inside(-L / 2, y0, H, L / 2, y1, H + t, 3)
+    interface = inside(-L / 2, y0, H, L / 2, y1, H, 2)
+    roof = [s for s in inside(x0, y0, H, x1, y1, H, 2) if s not in interface]
+    sidewalls = inside(x0, y1, 0, x1, y1, H, 2)
+    if not half:
+        sidewalls += inside(x0, y0, 0, x1, y0, H, 2)
+    clamp = (inside(-L / 2, y0, H, -L / 2, y1, H + t, 2)
+             + inside(L / 2, y0, H, L / 2, y1, H + t, 2)
+             + inside(-L / 2, y1, H, L / 2, y1, H + t, 2))
+    if not half:
+        clamp += inside(-L / 2, y0, H, L / 2, y0, H + t, 2)
+    groups = [
+        (Marker.INLET, inside(x0, y0, 0, x0, y1, H, 2), "inlet"),
+        (Marker.OUTLET, inside(x1, y0, 0, x1, y1, H, 2), "outlet"),
+        (Marker.WALL, inside(x0, y0, 0, x1, y1, 0, 2) + roof + sidewalls, "wall"),
+        (Marker.INTERFACE, interface, "interface"),
+        (Marker.CLAMP, clamp, "clamp"),
+        (Marker.TOP, inside(-L / 2, y0, H + t, L / 2, y1, H + t, 2), "top"),
+    ]
+    if half:
+        groups.append((Marker.SYMMETRY, inside(x0, 0, 0, x1, 0, H + t, 2),
+                       "symmetry"))
+    add_groups(model, 3, [(Marker.FLUID, fluid, "fluid"), (Marker.SOLID, solid, "solid")],
+               groups)

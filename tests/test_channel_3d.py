@@ -57,15 +57,59 @@ def test_half_width_with_mirror_plane_matches_the_whole_width():
 
 
 def test_membrane_alone_matches_the_membrane_3d_plate():
-    """No flow: the channel's membrane is the clamped plate of the membrane-3d device."""
+    """No flow: the channel's (tetrahedral) membrane is the clamped plate of the membrane-3d
+    device on tetrahedra, within 1 % (measured 0.25 %: their plans are triangulated apart)."""
     common = {"load.external_pressure": 10e3, "geometry.W": 1e-3, "mesh.plane_cells": 8,
-              "mesh.membrane_cells": 2, "wall.poisson_ratio": 0.495, "fluid.inlet_velocity": 0}
+              "mesh.membrane_cells": 2, "wall.poisson_ratio": 0.495, "fluid.inlet_velocity": 0,
+              "wall.youngs_modulus": 2e6, "mesh.cell_type": "tetrahedron"}
     channel, _, _ = solved(**common)
     solver = build(scenes.apply_overrides(scenes.load(ROOT / "demos" / "membrane_3d.toml"),
                                           common))
     solve_scene(solver)
     plate = observables(solver.disc)["max_deflection"]
-    assert channel["max_deflection"] == pytest.approx(plate, rel=0.02)
+    assert channel["max_deflection"] == pytest.approx(plate, rel=0.01)
+
+
+HEX = {"mesh.cell_type": "hexahedron"}
+
+
+def test_hexahedra_rigid_duct_is_mortensen():
+    """The structured hexahedra (graded toward the membrane's clamped edges) conform across
+    the ducts and the membrane section: the inflow carries exactly Q, and the coarsest mesh's
+    pressure drop is Mortensen's to 0.1 % (the tetrahedra need four times the cells)."""
+    g = scenes.load(DEMO).geometry
+    Q = 5e-2 * g.H * g.W
+    exact = rigid_channel.pressure_drop(Q, g.W, g.H, 1e-3, 0.6e-3 + g.L + 0.6e-3)
+    obs, _, _ = solved(**HEX, **COARSE, **{"wall.model": "rigid", "geometry.Lu": 0.6e-3,
+                                          "geometry.Ld": 0.6e-3, "mesh.truncate": False})
+    assert obs["flow_rate"] == pytest.approx(Q, rel=1e-10)
+    assert obs["pressure_drop"] == pytest.approx(exact, rel=1e-3)
+
+
+def test_hexahedra_membrane_alone_is_the_plate():
+    """No flow: the channel's hexahedral membrane is the membrane-3d device's hexahedral plate
+    (the same grading toward the clamped edges), to 1e-6."""
+    common = {"load.external_pressure": 10e3, "geometry.W": 1e-3, "mesh.plane_cells": 4,
+              "mesh.membrane_cells": 1, "wall.poisson_ratio": 0.495, "fluid.inlet_velocity": 0,
+              "wall.youngs_modulus": 2e6, **HEX}
+    channel, _, _ = solved(**common)
+    solver = build(scenes.apply_overrides(scenes.load(ROOT / "demos" / "membrane_3d.toml"),
+                                          common))
+    solve_scene(solver)
+    plate = observables(solver.disc)["max_deflection"]
+    assert channel["max_deflection"] == pytest.approx(plate, rel=1e-6)
+
+
+def test_hexahedra_bulge_converges_fast():
+    """The demo's flow bulging the membrane out: on hexahedra 2 and 4 plane cells agree to
+    1.5 % (measured 1.3 %; 4 and 8 to 0.07 %), where the tetrahedra on 4 are still 14 % below
+    the hexahedra (docs/channel_3d.md)."""
+    coarse, _, _ = solved(**HEX, **COARSE)
+    finer, _, _ = solved(**HEX, **{**COARSE, "mesh.plane_cells": 4})
+    tets, _, _ = solved(**{**COARSE, "mesh.plane_cells": 4})
+    bulge = [r["max_outward_deflection"] for r in (coarse, finer, tets)]
+    assert bulge[0] == pytest.approx(bulge[1], rel=1.5e-2)
+    assert bulge[2] < 0.9 * bulge[1]
 
 
 def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():

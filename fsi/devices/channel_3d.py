@@ -6,13 +6,21 @@ from __future__ import annotations
 
 from mpi4py import MPI
 
-from fsi.devices.base import Device, Domain, size_factor
+from fsi.devices.base import Device, Domain, cell_type, membrane_sections, size_factor
 from fsi.devices.channel import ROLES, channel_dims
 from fsi.devices.sizes import TETS_PER_PRISM, Cells, graded, lengths_in, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
 from fsi.theory.rigid_channel import mortensen_factor
-from geometry import Marker, build_channel_3d
+from geometry import Marker, build_channel_3d, build_channel_3d_hex
+from geometry.meshing import graded_fractions, subdivided
+from geometry.shallow3d import cross_fractions, side_fractions
+
+# Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'). Graded
+# hexahedra are far more accurate on the demo (docs/channel_3d.md: the bulge within 0.2 % on
+# 34k unknowns, where the tetrahedra are 7 % off on 36k) but not the default yet: the
+# benchmark families, the iterative solver's tuning and the tests are the tetrahedra's.
+CELLS = "tetrahedron"
 
 
 def _sizes(scene: Scene, scales: Scales) -> tuple[float, int, int]:
@@ -23,14 +31,39 @@ def _sizes(scene: Scene, scales: Scales) -> tuple[float, int, int]:
     return h, m.fluid_cells * 2**m.refinement, m.membrane_cells * 2**m.refinement
 
 
+def _hex_fractions(scene: Scene, dims, W: float) -> tuple[list[list[float]], list[float]]:
+    """The hexahedral mesh's node fractions along the upstream duct, the membrane and the
+    downstream duct, and across the width: h / edge_factor at the membrane's clamped edges
+    (and in the fluid beside them), growing by 1.25 a cell to h over the membrane and to 2 h
+    along the ducts; every cell split 2**refinement times (nested meshes)."""
+    m = scene.mesh
+    h = min(dims.L, W) / m.plane_cells
+    edge = h / m.edge_factor
+    downstream = side_fractions(dims.Ld, 2 * h, edge) if dims.Ld > 0 else []
+    upstream = ([1.0 - f for f in side_fractions(dims.Lu, 2 * h, edge)[-2::-1]] + [1.0]
+                if dims.Lu > 0 else [])
+    along = [subdivided(f, m.refinement)
+             for f in (upstream, graded_fractions(dims.L, h, edge), downstream)]
+    cross = subdivided(cross_fractions(W, h, edge, m.half_width), m.refinement)
+    return along, cross
+
+
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     """mesh.plane_cells along the membrane's shorter side (twice that size at the channel's
-    ends), mesh.fluid_cells layers across H, membrane_cells through t."""
+    ends), mesh.fluid_cells layers across H, membrane_cells through t; hexahedra graded
+    mesh.edge_factor times toward the clamped edges, or tetrahedra on a uniform plan."""
     g, m = scene.geometry, scene.mesh
     dims, up, down = channel_dims(scene, scales)
     h, fluid_layers, membrane_layers = _sizes(scene, scales)
-    mesh = build_channel_3d(dims, g.W / scales.length, h, 2 * h, fluid_layers, membrane_layers,
-                            m.half_width, comm)
+    W = g.W / scales.length
+    if cell_type(scene, CELLS) == "hexahedron":
+        along, cross = _hex_fractions(scene, dims, W)
+        n = 2**m.refinement
+        mesh = build_channel_3d_hex(dims, W, along, cross, m.fluid_cells * n,
+                                    m.membrane_cells * n, m.half_width, comm)
+    else:
+        mesh = build_channel_3d(dims, W, h, 2 * h, fluid_layers, membrane_layers,
+                                m.half_width, comm)
     # Rigid duct flow needs 1/c(W/H) times plane Poiseuille flow's pressure gradient.
     return Domain(DEVICE, dims, mesh, removed_upstream=up, removed_downstream=down,
                   half_width=m.half_width, duct=1.0 / mortensen_factor(g.W / g.H))
@@ -42,6 +75,17 @@ def cells(scene: Scene) -> Cells:
     unit = lengths_in(scene.geometry.H)
     dims, _, _ = channel_dims(scene, unit)
     h, fluid_layers, membrane_layers = _sizes(scene, unit)
+    if cell_type(scene, CELLS) == "hexahedron":
+        along, cross = _hex_fractions(scene, dims, scene.geometry.W / unit.length)
+        plan = [len(f) * len(cross) for f in along]
+        n = 2**scene.mesh.refinement
+        edge = min(dims.L, scene.geometry.W / unit.length) / scene.mesh.plane_cells / (
+            scene.mesh.edge_factor * n)
+        length = dims.Lu + dims.L + dims.Ld
+        return Cells(fluid=sum(plan) * scene.mesh.fluid_cells * n,
+                     solid=plan[1] * scene.mesh.membrane_cells * n, kind="hexahedron",
+                     smallest=min(edge, dims.H / (scene.mesh.fluid_cells * n),
+                                  dims.t / (scene.mesh.membrane_cells * n)) / length)
     width = scene.geometry.W / unit.length / (2 if scene.mesh.half_width else 1)
     middle = triangles(dims.L * width, h)
     plan = middle + sum(graded(width, 0.0, end, h, 2 * h)[0] for end in (dims.Lu, dims.Ld))
@@ -57,16 +101,17 @@ DEVICE = Device(
             "section, clamped on its four sides",
     build=build,
     geometry_keys=("H", "L", "t", "W", "Lu", "Ld"),
-    mesh_keys=("fluid_cells", "plane_cells", "half_width", "truncate", "rigid_length"),
+    mesh_keys=("fluid_cells", "plane_cells", "half_width", "truncate", "rigid_length",
+               "cell_type", "edge_factor"),
     roles=ROLES + (Marker.SYMMETRY,),
     cells=cells,
     pressure_inlet=True,
     floor=True,
-    # Not yet measured on a refinement series of this device: first order, the tetrahedral
-    # membrane's, so that the estimate errs large.
-    order=1.0,
-    sections=lambda scene: [(scene.geometry.Lu, "rigid"), (scene.geometry.L, "roof"),
-                            (scene.geometry.Ld, "rigid")],
+    # Tetrahedra: not measured on a refinement series of this device; first order, the
+    # tetrahedral membrane's, so that the estimate errs large. Hexahedra: faster than second
+    # order on the demo (docs/channel_3d.md), taken as 2.
+    order=lambda scene: 2.0 if cell_type(scene, CELLS) == "hexahedron" else 1.0,
+    sections=membrane_sections,
     reduced_caveat="the membrane is clamped at its ends too (x = +-L/2): the model's "
                    "sections bend across the width only",
 )

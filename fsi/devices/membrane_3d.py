@@ -5,12 +5,15 @@ from __future__ import annotations
 
 from mpi4py import MPI
 
-from fsi.devices.base import Device, Domain, scaled_dims, size_factor
+from fsi.devices.base import Device, Domain, cell_type, scaled_dims, size_factor
 from fsi.devices.sizes import TETS_PER_PRISM, Cells, graded_cells, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
 from geometry import Marker, build_membrane_3d, build_membrane_3d_hex
 
+# Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): measured on
+# the clamped plate, graded hexahedra converge at order ~2, tetrahedra at 1.
+CELLS = "hexahedron"
 # The longer side's cells are at most this many times h (its middle varies slowly).
 LONG_ASPECT = 4.0
 
@@ -21,7 +24,7 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     g, m, s = scene.geometry, scene.mesh, scales.length
     dims = scaled_dims(scene, scales)
     h = min(g.L, g.W) / s / m.plane_cells
-    if m.cell_type == "hexahedron":  # refinement splits the graded mesh's cells: nested
+    if cell_type(scene, CELLS) == "hexahedron":  # refinement splits the graded mesh's cells: nested
         mesh = build_membrane_3d_hex(dims.L, g.W / s, dims.t, h, h / m.edge_factor,
                                      m.membrane_cells, m.refinement, LONG_ASPECT,
                                      comm=comm)
@@ -39,7 +42,7 @@ def cells(scene: Scene) -> Cells:
     L, W, t = g.L / g.H, g.W / g.H, g.t / g.H
     h = min(L, W) / m.plane_cells
     layers = m.membrane_cells * 2**m.refinement
-    if m.cell_type == "hexahedron":
+    if cell_type(scene, CELLS) == "hexahedron":
         short, long_ = min(L, W), max(L, W)
         plan = (graded_cells(short, h, h / m.edge_factor)
                 * graded_cells(long_, h * min(LONG_ASPECT, long_ / short), h / m.edge_factor)
@@ -64,5 +67,5 @@ DEVICE = Device(
     cells=cells,
     # Graded Q2 hexahedra: order 2.0 on the 1 mm square membrane (docs/error_estimate.md;
     # the clamped plate's nested family 1.5-1.7); P2 tetrahedra: 1.0 (docs/performance.md).
-    order=lambda scene: 2.0 if scene.mesh.cell_type == "hexahedron" else 1.0,
+    order=lambda scene: 2.0 if cell_type(scene, CELLS) == "hexahedron" else 1.0,
 )

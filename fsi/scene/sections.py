@@ -143,9 +143,10 @@ class Mesh:
     # at order ~2 (-0.43 % at 8 plane cells and edge_factor 8, 22k dofs; -0.11 % at 16,
     # 51k dofs; docs/performance.md, 3D thin walls).
     cell_type: str = param(
-        "hexahedron", "-", "membrane-3d: 'hexahedron' (structured Q2/Q1 hexahedra graded "
-        "toward the clamped edges, mesh.edge_factor) or 'tetrahedron' (P2/P1 on a uniform "
-        "triangulation extruded through t)", one_of("hexahedron", "tetrahedron"),
+        "auto", "-", "membrane-3d and channel-3d: 'hexahedron' (structured Q2/Q1 hexahedra "
+        "graded toward the clamped edges, mesh.edge_factor), 'tetrahedron' (P2/P1 on a uniform "
+        "triangulation extruded through t) or 'auto' (the device's own: hexahedra for "
+        "membrane-3d, tetrahedra for channel-3d)", one_of("auto", "hexahedron", "tetrahedron"),
     )
     edge_factor: float = param(
         8.0, "-", "membrane-3d hexahedra and shallow-channel: plane cell size / cell size at "
