@@ -57,23 +57,36 @@ def test_destroy_removes_the_options():
     assert not held(prefix)
 
 
+def _tree(ksp) -> list:
+    """The linear solver as set up: its KSP and PC types, and those of a field split's
+    blocks, nested."""
+    pc = ksp.getPC()
+    out = [ksp.getType(), pc.getType()]
+    if pc.getType() == "fieldsplit":
+        out.append([_tree(sub) for sub in pc.getFieldSplitSubKSP()])
+    return out
+
+
 def _sweep(scene, keep: bool, monkeypatch):
-    """Krylov iterations of every Newton solve of the scene's load steps, and the state."""
+    """Newton and Krylov iterations of every Newton solve of the scene's load steps, the
+    linear solver each used (as set up), and the state."""
     if keep:  # the options stay in the database through every solve
         monkeypatch.setattr(problem_options.ProblemOptions, "remove", lambda self: None)
     solver = build(scene)
-    counts = []
+    counts, trees = [], []
     solve = solver.problem.solve
 
     def counted():
         report = solve()
+        ksp = solver.problem.snes.getKSP()
         counts.append((report.iterations, solver.problem.snes.getLinearSolveIterations()))
+        trees.append(_tree(ksp))
         return report
 
     solver.problem.solve = counted
     solve_scene(solver)
     monkeypatch.undo()
-    return counts, solver.disc.state.x.array.copy()
+    return counts, trees, solver.disc.state.x.array.copy(), solver.disc.state.x.petsc_vec.norm()
 
 
 @pytest.mark.parametrize("linear_solver", ["iterative", "direct"])
@@ -84,9 +97,19 @@ def test_later_solves_do_the_same_without_the_options(linear_solver, monkeypatch
     (MUMPS on the wall, BoomerAMG on the mesh, GAMG with ILU smoothing and BoomerAMG on the
     fluid); the plate's Schur split (GAMG, Chebyshev) was checked the same way by hand."""
     s = coarse(**{"solver.linear_solver": linear_solver, "solver.load_steps": 3})
-    kept, x_kept = _sweep(s, True, monkeypatch)
-    removed, x_removed = _sweep(s, False, monkeypatch)
+    kept, kept_trees, x_kept, norm_kept = _sweep(s, True, monkeypatch)
+    removed, removed_trees, x_removed, norm_removed = _sweep(s, False, monkeypatch)
     assert len(kept) > 1  # later solves happened
+    # Every later solve set up the same solvers, block by block, as with the options kept.
+    assert removed_trees == kept_trees
+    assert [n for n, _ in removed] == [n for n, _ in kept]
+    if MPI.COMM_WORLD.size > 1:
+        # On 2 ranks two builds of the same scene may partition the mesh differently (seen:
+        # 2590 and 2572 dofs on a rank), so their round-off differs, and with it the Krylov
+        # counts (seen: 144 against 154): the set-ups, the Newton counts and the state's
+        # norm to the solver's tolerance are what this checks there.
+        assert norm_removed == pytest.approx(norm_kept, rel=1e-9)
+        return
     assert removed == kept
     # Two runs of the same scene with the same options differ by up to 7e-16 of the largest
     # value (measured: the AMG set-ups are not bitwise reproducible); that is all.
