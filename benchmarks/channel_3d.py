@@ -3,15 +3,15 @@ the rigid-duct prediction (Mortensen et al. 2005) - the paper's Fig. 7 finding -
 mesh with a rigid wall, which separates the membrane's effect from the discretisation's.
 
     scripts/fsi-env python benchmarks/channel_3d.py [--coarse] [--out results/channel_3d]
-                            [--docs docs/channel_3d.md] [--linear-solver iterative|direct]
+                            [--docs docs/channel_3d.md] [--linear-solver direct|iterative]
     make channel-3d
 
 Water, the paper's 29 mm channel, flow rates up to 100 ml/h in both widths, without a chamber
 pressure (the flow's own pressure pushes the membrane out) and with 8 kPa (it is pushed in).
 Prints a table, writes channel_3d.json and channel_3d.png; with --docs the table replaces the
 generated part of that file. --coarse runs a smoke version (what the tests run). The
-deformable channels are solved with the iterative solver (fsi/solve/coupled_split.py) unless
---linear-solver direct.
+deformable channels are solved with MUMPS unless --linear-solver iterative
+(fsi/solve/coupled_split.py: on these hexahedra 3.8 times slower, docs/channel_3d.md).
 """
 
 from __future__ import annotations
@@ -29,18 +29,23 @@ ML_PER_HOUR = 1e-6 / 3600.0
 WIDTHS = {"narrow": 0.5e-3, "wide": 3e-3}
 FLOWS_ML_H = (20.0, 40.0, 60.0, 80.0, 100.0)
 PRESSURES = (0.0, 8e3)  # chamber pressure on the membrane (Pa), as in the 2D Fig. 7 demo
-# In-plane cell size over the membrane (m), layers across H and through t.
-MESH = {"full": (0.1e-3, 2, 1), "fine": (0.05e-3, 4, 2), "coarse": (0.25e-3, 1, 1)}
+# Cells, their number along the membrane's shorter side in its plane (an int) or their size
+# there (a float, m), layers across H and through t. "tetrahedra" is the channel's earlier
+# default mesh, kept to show what the hexahedra gain at a like cost.
+MESH = {"full": ("hexahedron", 3, 2, 1), "fine": ("hexahedron", 6, 4, 2),
+        "coarse": ("hexahedron", 2, 1, 1), "tetrahedra": ("tetrahedron", 0.1e-3, 2, 1)}
 
 
 def _scene(width: float, flows, mesh: str, rigid: bool, pe: float, linear_solver: str):
     from fsi import scene as scenes
 
-    h, layers, wall_layers = MESH[mesh]
+    cells, plane, layers, wall_layers = MESH[mesh]
     base = scenes.load(ROOT / "demos" / "channel_3d.toml")
     g = base.geometry
     velocities = [q * ML_PER_HOUR / (g.H * width) for q in flows]
-    overrides = {"geometry.W": width, "mesh.plane_cells": max(1, round(min(g.L, width) / h)),
+    if isinstance(plane, float):
+        plane = max(1, round(min(g.L, width) / plane))
+    overrides = {"geometry.W": width, "mesh.plane_cells": plane, "mesh.cell_type": cells,
                  "mesh.fluid_cells": layers, "mesh.membrane_cells": wall_layers,
                  "fluid.inlet_velocity": velocities[-1], "load.external_pressure": pe}
     if len(velocities) > 1:
@@ -54,7 +59,7 @@ def _scene(width: float, flows, mesh: str, rigid: bool, pe: float, linear_solver
 
 
 def series(width: float, flows, mesh: str, out: Path, pe: float = 0.0,
-           linear_solver: str = "iterative") -> dict:
+           linear_solver: str = "direct") -> dict:
     """Delta p against Q of the deformable and the rigid channel on the same mesh, chamber
     pressure pe on the membrane; the deformable one solved with linear_solver."""
     from fsi.theory import rigid_channel
@@ -140,14 +145,14 @@ def plot(results: dict, path: Path) -> None:
 
 
 def main(out: str = "results/channel_3d", docs: str | None = None,
-         coarse: bool = False, linear_solver: str = "iterative") -> dict:
+         coarse: bool = False, linear_solver: str = "direct") -> dict:
     from mpi4py import MPI
 
     out = Path(out)
     top = FLOWS_ML_H[-1:]
     runs = ([("narrow", "coarse", top, 0.0), ("wide", "coarse", top, 0.0)] if coarse else
             [(name, "full", FLOWS_ML_H, pe) for pe in PRESSURES for name in WIDTHS]
-            + [("narrow", "fine", top, 0.0)])
+            + [(name, mesh, top, 0.0) for mesh in ("fine", "tetrahedra") for name in WIDTHS])
     results = {"series": {f"{name}/{mesh}/{pe:g}": series(WIDTHS[name], flows, mesh, out, pe,
                                                           linear_solver)
                           for name, mesh, flows, pe in runs}}
@@ -176,7 +181,7 @@ if __name__ == "__main__":
     parser.add_argument("--out", default="results/channel_3d")
     parser.add_argument("--docs", default=None)
     parser.add_argument("--coarse", action="store_true")
-    parser.add_argument("--linear-solver", default="iterative", choices=("iterative", "direct"),
+    parser.add_argument("--linear-solver", default="direct", choices=("iterative", "direct"),
                         help="for the deformable channels (the rigid ones use MUMPS)")
     args = parser.parse_args()
     main(args.out, args.docs, args.coarse, args.linear_solver)

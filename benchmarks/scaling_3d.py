@@ -33,10 +33,13 @@ MEMBRANE = ROOT / "demos" / "membrane_3d.toml"
 # (docs/performance.md, 3D thin walls), and MUMPS's cost per dof is another table's.
 TETS = {"mesh.cell_type": "tetrahedron"}
 CHANNEL = ROOT / "demos" / "channel_3d.toml"
+# The channel rows too: the tetrahedra with 0.1 mm cells over the membrane (the channel's
+# earlier default mesh; its hexahedra are measured in docs/channel_3d.md).
+COARSER = {"mesh.plane_cells": 5, **TETS}
 ITERATIVE = {"solver.linear_solver": "iterative"}
 PUSHED = {"load.external_pressure": 8e3}
-FINER = {"mesh.plane_cells": 10, "mesh.fluid_cells": 4, "mesh.membrane_cells": 2}
-FINEST = {"mesh.plane_cells": 15, "mesh.fluid_cells": 6, "mesh.membrane_cells": 3}
+FINER = {"mesh.plane_cells": 10, "mesh.fluid_cells": 4, "mesh.membrane_cells": 2, **TETS}
+FINEST = {"mesh.plane_cells": 15, "mesh.fluid_cells": 6, "mesh.membrane_cells": 3, **TETS}
 # (name, scene, overrides, ranks)
 CASES = (
     [(f"membrane, {n} plane cells, direct", MEMBRANE, {"mesh.plane_cells": n, **TETS}, r)
@@ -45,20 +48,20 @@ CASES = (
         {"mesh.plane_cells": n, **ITERATIVE, **TETS}, r)
        for n, r in ((4, 1), (8, 1), (16, 1), (8, 2))]
     + [(f"channel, {mesh}, direct", CHANNEL, overrides, r)
-       for mesh, overrides in (("0.1 mm cells", {}), ("0.05 mm cells", FINER))
+       for mesh, overrides in (("0.1 mm cells", COARSER), ("0.05 mm cells", FINER))
        for r in (1, 2)]
     # The coupled problem proper: the membrane pushed 25 um into the channel (8 kPa).
     + [(f"channel 8 kPa, {mesh}, {solver}", CHANNEL,
         {**PUSHED, **overrides, **({} if solver == "direct" else ITERATIVE)}, r)
        for mesh, overrides, runs in (
-           ("0.1 mm cells", {}, ((s, r) for s in ("direct", "iterative") for r in (1, 2))),
+           ("0.1 mm cells", COARSER, ((s, r) for s in ("direct", "iterative") for r in (1, 2))),
            ("0.05 mm cells", FINER, (("direct", 1), ("iterative", 1), ("iterative", 2))),
            ("0.033 mm cells", FINEST, (("direct", 1), ("iterative", 1))))
        for solver, r in runs]
 )
 QUICK = [c for c in CASES if "4 plane" in c[0] and c[3] == 1] + [
     (f"channel 8 kPa, coarse, {solver}", CHANNEL,
-     {**PUSHED, "mesh.plane_cells": 2, "mesh.fluid_cells": 1,
+     {**PUSHED, **TETS, "mesh.plane_cells": 2, "mesh.fluid_cells": 1,
       **({} if solver == "direct" else ITERATIVE)}, 1) for solver in ("direct", "iterative")]
 # The largest 3D problem solved here (its own row; about 4 minutes and 7 GB).
 LARGEST = ("membrane, 48 plane cells, direct", MEMBRANE, {"mesh.plane_cells": 48, **TETS}, 1)

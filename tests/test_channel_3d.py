@@ -30,11 +30,13 @@ def solved(**overrides):
 
 
 def test_rigid_duct_pressure_drop_converges_to_mortensen():
-    """A short rigid duct, meshed whole: the inflow carries exactly Q on every mesh, and the
-    pressure drop converges to Mortensen's at more than second order."""
+    """A short rigid duct on tetrahedra, meshed whole: the inflow carries exactly Q on every
+    mesh, and the pressure drop converges to Mortensen's at more than second order. (On the
+    hexahedra the same series is not yet asymptotic: 4.7e-4, 6.1e-4, 7.5e-5;
+    test_hexahedra_rigid_duct_is_mortensen.)"""
     g = scenes.load(DEMO).geometry
     short = {"wall.model": "rigid", "geometry.Lu": 0.6e-3, "geometry.Ld": 0.6e-3,
-             "mesh.truncate": False}
+             "mesh.truncate": False, "mesh.cell_type": "tetrahedron"}
     Q = 5e-2 * g.H * g.W
     exact = rigid_channel.pressure_drop(Q, g.W, g.H, 1e-3, 0.6e-3 + g.L + 0.6e-3)
     errors = []
@@ -106,7 +108,7 @@ def test_hexahedra_bulge_converges_fast():
     the hexahedra (docs/channel_3d.md)."""
     coarse, _, _ = solved(**HEX, **COARSE)
     finer, _, _ = solved(**HEX, **{**COARSE, "mesh.plane_cells": 4})
-    tets, _, _ = solved(**{**COARSE, "mesh.plane_cells": 4})
+    tets, _, _ = solved(**{**COARSE, "mesh.plane_cells": 4, "mesh.cell_type": "tetrahedron"})
     bulge = [r["max_outward_deflection"] for r in (coarse, finer, tets)]
     assert bulge[0] == pytest.approx(bulge[1], rel=1.5e-2)
     assert bulge[2] < 0.9 * bulge[1]
@@ -127,9 +129,10 @@ def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
 
 def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
     """The swapped-rows field split (fsi/solve/coupled_split.py) on the coupled channel with the
-    membrane pushed in: MUMPS's state, and Krylov iterations per Newton step that grow far
-    slower than the mesh (measured: max 12 then 18 from 2.1k to 7.2k dofs, dofs^0.34)."""
-    pushed = {"load.external_pressure": 8e3}
+    membrane pushed in, on tetrahedra: MUMPS's state, and Krylov iterations per Newton step
+    that grow far slower than the mesh (measured: max 12 then 18 from 2.1k to 7.2k dofs,
+    dofs^0.34)."""
+    pushed = {"load.external_pressure": 8e3, "mesh.cell_type": "tetrahedron"}
     worst, dofs = [], []
     for n in (1, 2):
         mesh = {"mesh.plane_cells": 2 * n, "mesh.fluid_cells": n}
@@ -147,6 +150,16 @@ def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
         dofs.append(solver.dofs)
     growth = math.log(worst[1] / worst[0]) / math.log(dofs[1] / dofs[0])
     assert worst[1] < 40 and growth < 0.5, (worst, dofs)
+
+
+def test_iterative_solver_matches_mumps_on_hexahedra():
+    """The same split on the device's hexahedra (membrane pushed in): MUMPS's state to
+    Newton's tolerance."""
+    pushed = {**COARSE, "load.external_pressure": 8e3}
+    direct, _, _ = solved(**pushed)
+    iterative, _, _ = solved(**pushed, **{"solver.linear_solver": "iterative"})
+    for key in ("pressure_drop", "max_deflection"):
+        assert iterative[key] == pytest.approx(direct[key], rel=1e-6), key
 
 
 def test_scene_petsc_keys_reach_the_coupled_split():
@@ -202,7 +215,7 @@ def test_benchmark_smoke(tmp_path):
         assert s["fsi"]["outward_deflection"][-1] > 0
         assert s["rigid"]["pressure_drop"][-1] == pytest.approx(s["mortensen"][-1], rel=0.05)
     text = docs.read_text()
-    assert "old" not in text and "| narrow (0.5 mm) | coarse | iterative | 0 |" in text
+    assert "old" not in text and "| narrow (0.5 mm) | coarse | direct | 0 |" in text
     assert (tmp_path / "channel_3d" / "channel_3d.png").stat().st_size > 0
 
 

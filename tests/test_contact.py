@@ -70,14 +70,17 @@ def test_contact_onset_gap_and_force_balance_without_flow(pe, comm):
 
 
 def test_contact_in_3d_holds_the_gap_and_balances_the_load(comm):
-    """channel-3d's membrane (3 mm wide, coarse, half the width meshed) pushed onto the floor
-    without flow: a contact patch whose force and the clamps' reactions balance pe L W."""
+    """channel-3d's membrane (3 mm wide, coarse tetrahedra, half the width meshed) pushed onto
+    the floor without flow: a contact patch whose force and the clamps' reactions balance
+    pe L W. (On the device's coarse hexahedra, 3 plane cells, the nodal gap yields to 0.71 of
+    the held gap: docs/valve.md.)"""
     from conftest import ROOT
     from fsi.report.observables import observables
     from fsi.scene import apply_overrides, load
 
     scene = apply_overrides(load(ROOT / "demos" / "channel_3d.toml"), {
         "fluid.inlet_velocity": 0.0, "geometry.W": 3e-3, "load.external_pressure": 40e3,
+        "mesh.cell_type": "tetrahedron", "mesh.plane_cells": 5,
         "sweep.parameter": "load.external_pressure", "sweep.values": [20e3, 40e3]})
     solver = build(scene, comm)
     reports, widths = [], []

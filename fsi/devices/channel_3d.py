@@ -16,11 +16,10 @@ from geometry import Marker, build_channel_3d, build_channel_3d_hex
 from geometry.meshing import graded_fractions, subdivided
 from geometry.shallow3d import cross_fractions, side_fractions
 
-# Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'). Graded
-# hexahedra are far more accurate on the demo (docs/channel_3d.md: the bulge within 0.2 % on
-# 34k unknowns, where the tetrahedra are 7 % off on 36k) but not the default yet: the
-# benchmark families, the iterative solver's tuning and the tests are the tetrahedra's.
-CELLS = "tetrahedron"
+# Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): graded
+# hexahedra (docs/channel_3d.md: the demo's bulge within 0.2 % on 34k unknowns, where the
+# tetrahedra are 7 % off on 36k and 10 % on the demo's 12k).
+CELLS = "hexahedron"
 
 
 def _sizes(scene: Scene, scales: Scales) -> tuple[float, int, int]:
@@ -33,19 +32,17 @@ def _sizes(scene: Scene, scales: Scales) -> tuple[float, int, int]:
 
 def _hex_fractions(scene: Scene, dims, W: float) -> tuple[list[list[float]], list[float]]:
     """The hexahedral mesh's node fractions along the upstream duct, the membrane and the
-    downstream duct, and across the width: h / edge_factor at the membrane's clamped edges
-    (and in the fluid beside them), growing by 1.25 a cell to h over the membrane and to 2 h
-    along the ducts; every cell split 2**refinement times (nested meshes)."""
+    downstream duct, and across the width, before mesh.refinement splits every cell:
+    h / edge_factor at the membrane's clamped edges (and in the fluid beside them), growing by
+    1.25 a cell to h over the membrane and to 2 h along the ducts."""
     m = scene.mesh
     h = min(dims.L, W) / m.plane_cells
     edge = h / m.edge_factor
     downstream = side_fractions(dims.Ld, 2 * h, edge) if dims.Ld > 0 else []
     upstream = ([1.0 - f for f in side_fractions(dims.Lu, 2 * h, edge)[-2::-1]] + [1.0]
                 if dims.Lu > 0 else [])
-    along = [subdivided(f, m.refinement)
-             for f in (upstream, graded_fractions(dims.L, h, edge), downstream)]
-    cross = subdivided(cross_fractions(W, h, edge, m.half_width), m.refinement)
-    return along, cross
+    along = [upstream, graded_fractions(dims.L, h, edge), downstream]
+    return along, cross_fractions(W, h, edge, m.half_width)
 
 
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
@@ -58,6 +55,9 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     W = g.W / scales.length
     if cell_type(scene, CELLS) == "hexahedron":
         along, cross = _hex_fractions(scene, dims, W)
+        # Every cell split 2**refinement times: nested meshes.
+        along = [subdivided(f, m.refinement) for f in along]
+        cross = subdivided(cross, m.refinement)
         n = 2**m.refinement
         mesh = build_channel_3d_hex(dims, W, along, cross, m.fluid_cells * n,
                                     m.membrane_cells * n, m.half_width, comm)
@@ -77,8 +77,8 @@ def cells(scene: Scene) -> Cells:
     h, fluid_layers, membrane_layers = _sizes(scene, unit)
     if cell_type(scene, CELLS) == "hexahedron":
         along, cross = _hex_fractions(scene, dims, scene.geometry.W / unit.length)
-        plan = [len(f) * len(cross) for f in along]
-        n = 2**scene.mesh.refinement
+        n = 2**scene.mesh.refinement  # counted, not split: a refusal must come at once
+        plan = [len(f) * n * len(cross) * n for f in along]
         edge = min(dims.L, scene.geometry.W / unit.length) / scene.mesh.plane_cells / (
             scene.mesh.edge_factor * n)
         length = dims.Lu + dims.L + dims.Ld
