@@ -30,8 +30,8 @@ WIDTHS = {"narrow": 0.5e-3, "wide": 3e-3}
 FLOWS_ML_H = (20.0, 40.0, 60.0, 80.0, 100.0)
 PRESSURES = (0.0, 8e3)  # chamber pressure on the membrane (Pa), as in the 2D Fig. 7 demo
 # Cells, their number along the membrane's shorter side in its plane (an int) or their size
-# there (a float, m), layers across H and through t. "tetrahedra" is the channel's earlier
-# default mesh, kept to show what the hexahedra gain at a like cost.
+# there (a float, m), layers across H and through t. "tetrahedra" (0.1 mm P2/P1 cells) shows
+# what the hexahedra gain at a like cost.
 MESH = {"full": ("hexahedron", 3, 2, 1), "fine": ("hexahedron", 6, 4, 2),
         "coarse": ("hexahedron", 2, 1, 1), "tetrahedra": ("tetrahedron", 0.1e-3, 2, 1)}
 

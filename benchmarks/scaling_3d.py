@@ -33,9 +33,9 @@ MEMBRANE = ROOT / "demos" / "membrane_3d.toml"
 # (docs/performance.md, 3D thin walls), and MUMPS's cost per dof is another table's.
 TETS = {"mesh.cell_type": "tetrahedron"}
 CHANNEL = ROOT / "demos" / "channel_3d.toml"
-# The channel rows too: the tetrahedra with 0.1 mm cells over the membrane (the channel's
-# earlier default mesh; its hexahedra are measured in docs/channel_3d.md).
-COARSER = {"mesh.plane_cells": 5, **TETS}
+# The channel rows too: tetrahedra with 0.1 mm cells over the membrane (the channel's
+# hexahedra are measured in docs/channel_3d.md).
+COARSER = {"mesh.plane_cells": 5, "mesh.membrane_cells": 1, **TETS}
 ITERATIVE = {"solver.linear_solver": "iterative"}
 PUSHED = {"load.external_pressure": 8e3}
 FINER = {"mesh.plane_cells": 10, "mesh.fluid_cells": 4, "mesh.membrane_cells": 2, **TETS}
@@ -61,7 +61,7 @@ CASES = (
 )
 QUICK = [c for c in CASES if "4 plane" in c[0] and c[3] == 1] + [
     (f"channel 8 kPa, coarse, {solver}", CHANNEL,
-     {**PUSHED, **TETS, "mesh.plane_cells": 2, "mesh.fluid_cells": 1,
+     {**PUSHED, **TETS, "mesh.plane_cells": 2, "mesh.fluid_cells": 1, "mesh.membrane_cells": 1,
       **({} if solver == "direct" else ITERATIVE)}, 1) for solver in ("direct", "iterative")]
 # The largest 3D problem solved here (its own row; about 4 minutes and 7 GB).
 LARGEST = ("membrane, 48 plane cells, direct", MEMBRANE, {"mesh.plane_cells": 48, **TETS}, 1)

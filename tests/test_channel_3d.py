@@ -135,7 +135,7 @@ def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
     pushed = {"load.external_pressure": 8e3, "mesh.cell_type": "tetrahedron"}
     worst, dofs = [], []
     for n in (1, 2):
-        mesh = {"mesh.plane_cells": 2 * n, "mesh.fluid_cells": n}
+        mesh = {"mesh.plane_cells": 2 * n, "mesh.fluid_cells": n, "mesh.membrane_cells": 1}
         direct, _, _ = solved(**pushed, **mesh)
         solver = build(scenes.apply_overrides(scenes.load(DEMO), {
             **pushed, **mesh, "solver.linear_solver": "iterative"}))

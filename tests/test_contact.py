@@ -80,7 +80,7 @@ def test_contact_in_3d_holds_the_gap_and_balances_the_load(comm):
 
     scene = apply_overrides(load(ROOT / "demos" / "channel_3d.toml"), {
         "fluid.inlet_velocity": 0.0, "geometry.W": 3e-3, "load.external_pressure": 40e3,
-        "mesh.cell_type": "tetrahedron", "mesh.plane_cells": 5,
+        "mesh.cell_type": "tetrahedron", "mesh.plane_cells": 5, "mesh.membrane_cells": 1,
         "sweep.parameter": "load.external_pressure", "sweep.values": [20e3, 40e3]})
     solver = build(scene, comm)
     reports, widths = [], []
