@@ -17,8 +17,8 @@ from geometry.meshing import graded_fractions, subdivided
 from geometry.shallow3d import cross_fractions, side_fractions
 
 # Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): graded
-# hexahedra (docs/channel_3d.md: the demo's bulge within 0.2 % on 34k unknowns, where the
-# tetrahedra are 7 % off on 36k and 10 % on the demo's 12k).
+# hexahedra (docs/channel_3d.md: the demo's bulge about 1 % low on 39k unknowns, where
+# tetrahedra are 10 % low on 36k and 13 % on 12k).
 CELLS = "hexahedron"
 
 

@@ -145,7 +145,8 @@ class Mesh:
     cell_type: str = param(
         "auto", "-", "membrane-3d and channel-3d: 'hexahedron' (structured Q2/Q1 hexahedra "
         "graded toward the clamped edges, mesh.edge_factor), 'tetrahedron' (P2/P1 on a uniform "
-        "triangulation extruded through t) or 'auto' (the device's own: hexahedra for both)", one_of("auto", "hexahedron", "tetrahedron"),
+        "triangulation extruded through t) or 'auto' (the device's own: hexahedra for both)",
+        one_of("auto", "hexahedron", "tetrahedron"),
     )
     edge_factor: float = param(
         8.0, "-", "membrane-3d hexahedra and shallow-channel: plane cell size / cell size at "
