@@ -72,8 +72,8 @@ def test_contact_onset_gap_and_force_balance_without_flow(pe, comm):
 def test_contact_in_3d_holds_the_gap_and_balances_the_load(comm):
     """channel-3d's membrane (3 mm wide, coarse tetrahedra, half the width meshed) pushed onto
     the floor without flow: a contact patch whose force and the clamps' reactions balance
-    pe L W. (On the device's coarse hexahedra, 3 plane cells, the nodal gap yields to 0.71 of
-    the held gap: docs/valve.md.)"""
+    pe L W. (On the device's hexahedra the nodal gap yields to 0.71 of the held gap on 3 plane
+    cells, 0.90 on 6: docs/valve.md.)"""
     from conftest import ROOT
     from fsi.report.observables import observables
     from fsi.scene import apply_overrides, load
