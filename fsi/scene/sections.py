@@ -149,9 +149,8 @@ class Mesh:
         one_of("auto", "hexahedron", "tetrahedron"),
     )
     edge_factor: float = param(
-        8.0, "-", "membrane-3d hexahedra and shallow-channel: plane cell size / cell size at "
-        "the clamped edges "
-        "(cells grow by 1.25 a cell away from them)", positive,
+        8.0, "-", "membrane-3d and channel-3d hexahedra, shallow-channel: plane cell size / "
+        "cell size at the clamped edges (cells grow by 1.25 a cell away from them)", positive,
     )
     length_cells: int = param(
         8, "-", "shallow-channel: cells along the channel's length in its middle (they shrink "
