@@ -33,7 +33,7 @@ PRESSURES = (0.0, 8e3)  # chamber pressure on the membrane (Pa), as in the 2D Fi
 # there (a float, m), layers across H and through t. "tetrahedra" (0.1 mm P2/P1 cells) shows
 # what the hexahedra gain at a like cost.
 MESH = {"full": ("hexahedron", 3, 2, 1), "fine": ("hexahedron", 6, 4, 2),
-        "coarse": ("hexahedron", 2, 1, 1), "tetrahedra": ("tetrahedron", 0.1e-3, 2, 1)}
+        "coarse": ("hexahedron", 1, 1, 1), "tetrahedra": ("tetrahedron", 0.1e-3, 2, 1)}
 
 
 def _scene(width: float, flows, mesh: str, rigid: bool, pe: float, linear_solver: str):

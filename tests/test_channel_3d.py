@@ -19,7 +19,9 @@ from fsi.report.scripts import load_script
 from conftest import ROOT, env_for_subprocess
 
 DEMO = ROOT / "demos" / "channel_3d.toml"
-COARSE = {"mesh.plane_cells": 2, "mesh.fluid_cells": 1, "mesh.membrane_cells": 1}
+# The coarsest mesh: one plane cell (graded toward the clamped edges: 6.5k dofs on hexahedra).
+COARSE = {"mesh.plane_cells": 1, "mesh.fluid_cells": 1, "mesh.membrane_cells": 1}
+TWO = {**COARSE, "mesh.plane_cells": 2}
 
 
 def solved(**overrides):
@@ -82,7 +84,7 @@ def test_hexahedra_rigid_duct_is_mortensen():
     g = scenes.load(DEMO).geometry
     Q = 5e-2 * g.H * g.W
     exact = rigid_channel.pressure_drop(Q, g.W, g.H, 1e-3, 0.6e-3 + g.L + 0.6e-3)
-    obs, _, _ = solved(**HEX, **COARSE, **{"wall.model": "rigid", "geometry.Lu": 0.6e-3,
+    obs, _, _ = solved(**HEX, **TWO, **{"wall.model": "rigid", "geometry.Lu": 0.6e-3,
                                           "geometry.Ld": 0.6e-3, "mesh.truncate": False})
     assert obs["flow_rate"] == pytest.approx(Q, rel=1e-10)
     assert obs["pressure_drop"] == pytest.approx(exact, rel=1e-3)
@@ -106,9 +108,9 @@ def test_hexahedra_bulge_converges_fast():
     """The demo's flow bulging the membrane out: on hexahedra 2 and 4 plane cells agree to
     1.5 % (measured 1.3 %; 4 and 8 to 0.07 %), where the tetrahedra on 4 are still 14 % below
     the hexahedra (docs/channel_3d.md)."""
-    coarse, _, _ = solved(**HEX, **COARSE)
-    finer, _, _ = solved(**HEX, **{**COARSE, "mesh.plane_cells": 4})
-    tets, _, _ = solved(**{**COARSE, "mesh.plane_cells": 4, "mesh.cell_type": "tetrahedron"})
+    coarse, _, _ = solved(**HEX, **TWO)
+    finer, _, _ = solved(**HEX, **{**TWO, "mesh.plane_cells": 4})
+    tets, _, _ = solved(**{**TWO, "mesh.plane_cells": 4, "mesh.cell_type": "tetrahedron"})
     bulge = [r["max_outward_deflection"] for r in (coarse, finer, tets)]
     assert bulge[0] == pytest.approx(bulge[1], rel=1.5e-2)
     assert bulge[2] < 0.9 * bulge[1]
@@ -221,9 +223,9 @@ def test_benchmark_smoke(tmp_path):
 
 def test_truncated_rigid_ends_are_exact_duct_flow():
     """Only 3H of each rigid end is meshed; the rest adds the rigid duct's pressure drop,
-    1/c(W/H) times plane Poiseuille flow's. On a mesh whose meshed part is accurate to 0.2 %
+    1/c(W/H) times plane Poiseuille flow's. On a mesh whose meshed part is accurate to 0.01 %
     the whole 29 mm channel's drop is Mortensen's (the plane value would be 25 % off)."""
     g = scenes.load(DEMO).geometry
-    obs, _, _ = solved(**{"wall.model": "rigid", "mesh.plane_cells": 8, "mesh.fluid_cells": 4})
+    obs, _, _ = solved(**{"wall.model": "rigid", "mesh.plane_cells": 3, "mesh.fluid_cells": 2})
     exact = rigid_channel.pressure_drop(5e-2 * g.H * g.W, g.W, g.H, 1e-3, g.Lu + g.L + g.Ld)
     assert obs["pressure_drop"] == pytest.approx(exact, rel=1e-3)

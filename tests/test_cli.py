@@ -102,7 +102,7 @@ def test_sweep_of_a_geometry_key_rebuilds_per_value(shared_tmp):
     ("microchannel_2d.toml", COARSE, ("pressure", "von_mises_stress")),
     # The wall alone lives on a submesh (its stress once failed to render there).
     ("microchannel_2d.toml", COARSE + ["fluid.inlet_velocity=0"], ("von_mises_stress",)),
-    ("channel_3d.toml", ["mesh.plane_cells=2", "mesh.fluid_cells=1"],
+    ("channel_3d.toml", ["mesh.plane_cells=1", "mesh.fluid_cells=1", "mesh.membrane_cells=1"],
      ("pressure", "von_mises_stress")),
 ])
 def test_render_writes_coloured_pictures(shared_tmp, scene, overrides, pictures):

@@ -13,7 +13,7 @@ from conftest import ROOT
 # A coarse scene of each built-in device (mesh-file reads the user's groups instead).
 COARSE = {
     "channel": ("microchannel_2d.toml", {"mesh.membrane_cells": 1, "mesh.fluid_cells": 1}),
-    "channel-3d": ("channel_3d.toml", {"mesh.plane_cells": 2, "mesh.fluid_cells": 1,
+    "channel-3d": ("channel_3d.toml", {"mesh.plane_cells": 1, "mesh.fluid_cells": 1,
                                        "mesh.membrane_cells": 1}),
     "couette": ("couette_layer.toml", {"mesh.membrane_cells": 1}),
     "membrane-3d": ("membrane_3d.toml", {"mesh.plane_cells": 2, "mesh.membrane_cells": 1}),
