@@ -70,17 +70,17 @@ def test_contact_onset_gap_and_force_balance_without_flow(pe, comm):
 
 
 def test_contact_in_3d_holds_the_gap_and_balances_the_load(comm):
-    """channel-3d's membrane (3 mm wide, coarse tetrahedra, half the width meshed) pushed onto
-    the floor without flow: a contact patch whose force and the clamps' reactions balance
-    pe L W. (On the device's hexahedra the nodal gap yields to 0.71 of the held gap on 3 plane
-    cells, 0.90 on 6: docs/valve.md.)"""
+    """channel-3d's membrane (3 mm wide, the device's hexahedra on 3 plane cells, half the
+    width meshed) pushed onto the floor without flow: a contact patch that holds the gap and
+    whose force and the clamps' reactions balance pe L W. (With the contact integrated at the
+    volume forms' degree 4 the nodal gap yielded to 0.71 of the held one here: docs/valve.md.)"""
     from conftest import ROOT
     from fsi.report.observables import observables
     from fsi.scene import apply_overrides, load
 
     scene = apply_overrides(load(ROOT / "demos" / "channel_3d.toml"), {
         "fluid.inlet_velocity": 0.0, "geometry.W": 3e-3, "load.external_pressure": 40e3,
-        "mesh.cell_type": "tetrahedron", "mesh.plane_cells": 5, "mesh.membrane_cells": 1,
+        "mesh.plane_cells": 3, "mesh.membrane_cells": 1,
         "sweep.parameter": "load.external_pressure", "sweep.values": [20e3, 40e3]})
     solver = build(scene, comm)
     reports, widths = [], []
@@ -132,6 +132,7 @@ def test_closing_pressure_is_the_onset_interpolated():
     ({"wall.contact_gap": 0.7}, "'wall.contact_gap' = 0.7 must be in [0, 0.5)"),
     ({"wall.contact_stiffness": 0.0}, "'wall.contact_stiffness' = 0.0 must be > 0"),
     ({"wall.contact_gap": "wide"}, "'wall.contact_gap' = 'wide' must be a number"),
+    ({"wall.contact_quadrature_degree": -2}, "'wall.contact_quadrature_degree' = -2 must be >= 0"),
 ])
 def test_bad_contact_keys_are_refused(overrides, words):
     with pytest.raises(SceneError) as err:

@@ -4,7 +4,6 @@ the compressible wall's approach to the incompressible one."""
 import math
 
 import pytest
-from mpi4py import MPI
 
 from fsi.report.observables import observables
 from fsi.run import run

@@ -52,6 +52,11 @@ def split_state(state, test, scene, extra: int = 0):
 CONTACT_RAMP = 0.1
 
 
+# The contact's quadrature degree in 3D: measured on channel-3d's hexahedra (docs/valve.md),
+# degree 4 lets a patch's nodes through to 0.71 of the gap, 8 to 0.90, 12 holds it (1.005).
+CONTACT_DEGREE_3D = 12
+
+
 @dataclass(frozen=True)
 class Contact:
     """The floor the wall may touch (the plane last coordinate = 0), in scaled units."""
@@ -71,9 +76,11 @@ def contact_of(scene, domain) -> Optional[Contact]:
     if not (domain.device.floor and scene.wall.contact_gap > 0
             and scene.wall.model in ("neo-hookean", "saint-venant-kirchhoff")):
         return None
+    degree = scene.wall.contact_quadrature_degree or (
+        CONTACT_DEGREE_3D if domain.mesh.mesh.geometry.dim == 3
+        else scene.solver.quadrature_degree)
     return Contact(gap=scene.wall.contact_gap * domain.dims.H,
-                   stiffness=scene.wall.contact_stiffness,
-                   quadrature_degree=scene.solver.quadrature_degree)
+                   stiffness=scene.wall.contact_stiffness, quadrature_degree=degree)
 
 
 def contact_terms(u, c, contact: Contact, msh):

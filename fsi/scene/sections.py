@@ -104,6 +104,11 @@ class Wall:
         1e3, "-", "the contact penalty in units of G / gap: the gap yields by the contact "
         "pressure / (contact_stiffness G) of itself", positive,
     )
+    contact_quadrature_degree: int = param(
+        0, "-", "quadrature degree of the contact traction on the wall's underside; 0: auto "
+        "(solver.quadrature_degree in 2D, 12 in 3D, where a patch over a few large Q2 faces "
+        "otherwise lets their nodes through the gap: docs/valve.md)", non_negative,
+    )
 
 
 @section
