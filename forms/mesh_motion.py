@@ -11,7 +11,16 @@ import ufl
 
 def jacobian_stiffening(mesh, reference_volume, chi):
     """(V_ref / V_cell)^chi: small cells (near the membrane) are stiffer and distort less."""
-    return (reference_volume / ufl.CellVolume(mesh)) ** chi
+    return (reference_volume / cell_volume(mesh)) ** chi
+
+
+def cell_volume(mesh):
+    """The cell's volume; on quadrilaterals and hexahedra, which the form compiler gives no
+    cell volume (they are not affine), the local volume |det J| of the map from the unit
+    reference cell instead, pointwise: the same on a parallelepiped."""
+    if ufl.domain.as_domain(mesh).ufl_cell().is_simplex():
+        return ufl.CellVolume(mesh)
+    return abs(ufl.JacobianDeterminant(mesh))
 
 
 def laplace(u, phi, k, dx):

@@ -116,6 +116,30 @@ def test_hexahedra_bulge_converges_fast():
     assert bulge[2] < 0.9 * bulge[1]
 
 
+def test_stiffened_mesh_motion_on_hexahedra():
+    """solver.stiffening on hexahedra (no cell volume in the form compiler: the local |det J|
+    stands in): it solves, and moves only the fluid's mesh, so the bulge and the pressure
+    drop stay those of the unstiffened law (measured: 6e-10 and 4e-8 apart)."""
+    plain, _, _ = solved(**COARSE)
+    stiff, _, _ = solved(**COARSE, **{"solver.stiffening": 0.5})
+    assert stiff["max_outward_deflection"] == pytest.approx(plain["max_outward_deflection"],
+                                                            rel=1e-6)
+    assert stiff["pressure_drop"] == pytest.approx(plain["pressure_drop"], rel=1e-6)
+    assert stiff["pressure_drop"] != plain["pressure_drop"]  # the law did move the mesh
+
+
+def test_tetrahedra_are_flagged_as_too_stiff(caplog):
+    """The run says that tetrahedra leave the membrane's bulge 10-13 % low."""
+    from fsi.devices import device_for
+    from fsi.devices.sizes import lengths_in
+
+    scene = scenes.apply_overrides(scenes.load(DEMO), {**COARSE,
+                                                       "mesh.cell_type": "tetrahedron"})
+    with caplog.at_level("WARNING"):
+        device_for(scene).build(scene, lengths_in(scene.geometry.H), MPI.COMM_WORLD)
+    assert "too stiff on tetrahedra" in caplog.text
+
+
 def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
     """The flow's pressure pushes an unloaded membrane out (a wider duct: a lower pressure
     drop than the rigid one on the same mesh); a chamber pressure pushes it in (higher)."""

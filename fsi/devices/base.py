@@ -134,7 +134,7 @@ class Device:
                              f"{scene.fluid.inlet_velocity!r}: the {self.name} device has no "
                              "fluid; set it to 0")
         if not self.floor:
-            for name in ("contact_gap", "contact_stiffness"):
+            for name in ("contact_gap", "contact_stiffness", "contact_quadrature_degree"):
                 value = getattr(w, name)
                 if value != getattr(Wall(), name):
                     raise SceneError(f"scene key 'wall.{name}' = {value!r} is not for "

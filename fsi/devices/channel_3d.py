@@ -4,6 +4,8 @@ is meshed, with mirror conditions on y = 0; the truncated rigid ends are exact d
 
 from __future__ import annotations
 
+import logging
+
 from mpi4py import MPI
 
 from fsi.devices.base import Device, Domain, cell_type, membrane_sections, size_factor
@@ -20,6 +22,8 @@ from geometry.shallow3d import cross_fractions, side_fractions
 # hexahedra (docs/channel_3d.md: the demo's bulge about 1 % low on 39k unknowns, where
 # tetrahedra are 10 % low on 36k and 13 % on 12k).
 CELLS = "hexahedron"
+
+log = logging.getLogger(__name__)
 
 
 def _sizes(scene: Scene, scales: Scales) -> tuple[float, int, int]:
@@ -62,6 +66,10 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
         mesh = build_channel_3d_hex(dims, W, along, cross, m.fluid_cells * n,
                                     m.membrane_cells * n, m.half_width, comm)
     else:
+        if scene.wall.model != "rigid":
+            log.warning("mesh.cell_type = 'tetrahedron': channel-3d's membrane is too stiff on "
+                        "tetrahedra (the demo's bulge 13 %% low on 12k unknowns, 10 %% on 36k, "
+                        "docs/channel_3d.md); the default hexahedra are within about 1 %%")
         mesh = build_channel_3d(dims, W, h, 2 * h, fluid_layers, membrane_layers,
                                 m.half_width, comm)
     # Rigid duct flow needs 1/c(W/H) times plane Poiseuille flow's pressure gradient.

@@ -195,7 +195,11 @@ class Solver:
     )
     # With 'laplace', chi = 1 (small cells stiffer) squeezes the coarse cells under the
     # membrane and fails near 15 kPa on the paper scene; chi = 0 reaches 22 kPa.
-    stiffening: float = param(0.0, "-", "Jacobian-based stiffening exponent chi", non_negative)
+    stiffening: float = param(
+        0.0, "-", "Jacobian-based stiffening exponent chi of the mesh motion, (V_ref / V)^chi: "
+        "small cells stiffer (V the cell's volume; on quadrilaterals and hexahedra the local "
+        "|det J|)", non_negative,
+    )
     quadrature_degree: int = param(4, "-", "quadrature degree of every volume form", positive)
     rtol: float = param(1e-9, "-", "Newton relative residual tolerance", positive)
     atol: float = param(1e-10, "-", "Newton absolute residual tolerance (scaled units)",
