@@ -116,6 +116,15 @@ def test_hexahedra_bulge_converges_fast():
     assert bulge[2] < 0.9 * bulge[1]
 
 
+def test_hexahedra_layers_through_the_wall_converge_at_second_order():
+    """One Q2 layer through t leaves the bulge a few % low (docs/channel_3d.md); 1, 2 and 4
+    layers converge at more than second order (measured 3.0 on 2 plane cells, 3.5 on 1)."""
+    bulge = [solved(**{**TWO, "mesh.membrane_cells": n})[0]["max_outward_deflection"]
+             for n in (1, 2, 4)]
+    rate = math.log2((bulge[1] - bulge[0]) / (bulge[2] - bulge[1]))
+    assert rate > 2.0 and bulge[2] == pytest.approx(bulge[1], rel=5e-3), (bulge, rate)
+
+
 def test_stiffened_mesh_motion_on_hexahedra():
     """solver.stiffening on hexahedra (no cell volume in the form compiler: the local |det J|
     stands in): it solves, and moves only the fluid's mesh, so the bulge and the pressure
