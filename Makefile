@@ -96,7 +96,7 @@ notebooks: setup
 	done
 
 # The Dockerfile's image `fsi`, built with podman (scripts/container: installs podman, makes the
-# debian:trixie base image locally when missing). The build runs `make test` inside the image.
+# debian:trixie base image locally when missing). The build runs `make test-serial` inside it.
 container:
 	bash scripts/container
 
