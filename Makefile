@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow reduced-2d transient valve-step valve scaling container clean
+.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow reduced-2d transient valve-step valve valve-3d scaling container clean
 
 setup:
 	bash scripts/setup
@@ -84,6 +84,12 @@ valve-step: setup
 # reach; regenerates docs/valve.md. About 5 minutes.
 valve: setup
 	$(ENV) python benchmarks/valve.py --out results/valve --docs docs/valve.md
+
+# The 3D valve over a rectangular duct: closing curve to 3 times the closing pressure, the
+# closing pressure and the flow past closure on three meshes; its block of docs/valve.md.
+# About 30 minutes.
+valve-3d: setup
+	$(ENV) python benchmarks/valve_3d.py --out results/valve_3d --docs docs/valve.md
 
 scaling: setup
 	$(ENV) python benchmarks/scaling_3d.py --out results/scaling_3d --docs docs/performance.md

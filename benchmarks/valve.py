@@ -30,9 +30,10 @@ SMOKE = {"mesh.membrane_cells": 1, "geometry.Lu": 2e-3, "geometry.Ld": 2e-3,
          "sweep.values": [0.0, 15e3, 21e3, 23e3, 30e3]}
 
 
-def fsi_run(out: Path, sets: dict, ranks: int = 1) -> tuple[dict, float]:
+def fsi_run(out: Path, sets: dict, ranks: int = 1, demo: Path = DEMO) -> tuple[dict, float]:
+    """`fsi run demo` with `sets` in a process: (its summary, the wall time)."""
     cmd = (["mpirun", "-n", str(ranks)] if ranks > 1 else []) + [
-        "fsi", "run", str(DEMO), "--out", str(out), "--quiet", "--no-fields"]
+        "fsi", "run", str(demo), "--out", str(out), "--quiet", "--no-fields"]
     for k, v in sets.items():
         cmd += ["--set", f"{k}={json.dumps(v)}"]
     t0 = time.perf_counter()

@@ -144,6 +144,24 @@ def test_valve_smoke(tmp_path):
 
 
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
+def test_valve_3d_smoke(tmp_path):
+    """The 3D valve benchmark on its coarsest mesh, short of the floor: the closing curve and
+    a mesh row reach the JSON and the docs block (no contact yet: no closing pressure)."""
+    bench = load_script(ROOT / "benchmarks" / "valve_3d.py")
+    docs = tmp_path / "valve.md"
+    docs.write_text("# Valve\n\n<!-- valve3d:begin -->\nold\n<!-- valve3d:end -->\n")
+    assert bench.main(["--smoke", "--out", str(tmp_path / "out"), "--docs", str(docs)]) == 0
+    saved = json.loads((tmp_path / "out" / "valve_3d.json").read_text())
+    curve = saved["demo"]["curve"]
+    assert saved["demo"]["converged"] and saved["demo"]["closing_pressure_Pa"] is None
+    assert [r["control_pressure_Pa"] for r in curve] == [0.0, 20e3]
+    assert curve[0]["open_fraction"] == 1.0 and 0.0 < curve[1]["open_fraction"] < 1.0
+    assert saved["meshes"][0]["converged"] and saved["meshes"][0]["contact_area_m2"] == 0.0
+    text = docs.read_text()
+    assert "old" not in text and "| control pressure (Pa) |" in text
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
 def test_reduced_2d_smoke(tmp_path):
     """The plane reduced model's benchmark on a coarse mesh: its two first cases reach the
     JSON and the docs block, the model beside the FSI solve in every row."""

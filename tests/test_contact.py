@@ -275,3 +275,22 @@ def _parts(v, fields):
         part.array[idx] = v.array_r[idx]
         out.append(part)
     return out
+
+
+def test_3d_valve_touches_holds_the_gap_and_leaks_at_its_corners(shared_tmp):
+    """demos/valve_3d.toml on its coarsest mesh, swept through the contact onset with flow:
+    it converges, the patch holds the gap, and the duct stays open beside the side walls —
+    the flow past closure is still more than half the open valve's."""
+    from conftest import ROOT
+    from fsi.scene import apply_overrides, load
+
+    scene = apply_overrides(load(ROOT / "demos" / "valve_3d.toml"), {
+        "mesh.plane_cells": 1, "sweep.values": [0.0, 15e3, 22e3, 26e3]})
+    s = run(scene, shared_tmp / "valve_3d", write_fields=False)
+    assert s["converged"] and s["closing_pressure"] is not None
+    assert 20e3 < s["closing_pressure"] < 26e3
+    flows = [r["flow_rate"] for r in s["sweep"]]
+    assert flows == sorted(flows, reverse=True) and flows[-1] > 0.5 * flows[0]
+    assert s["contact_area"] > 0 and s["contact_force"] > 0 and s["closed"] is False
+    assert s["leakage"] is None  # not closed: no leakage through a closed valve to report
+    assert s["min_gap"] >= 0.99 * 0.03 * 200e-6

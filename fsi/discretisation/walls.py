@@ -53,7 +53,8 @@ CONTACT_RAMP = 0.1
 
 
 # The contact's quadrature degree in 3D: measured on channel-3d's hexahedra (docs/valve.md),
-# degree 4 lets a patch's nodes through to 0.71 of the gap, 8 to 0.90, 12 holds it (1.005).
+# degree 4 lets a patch's nodes through to 0.71 of the gap at 40 kPa, 8 to 0.90; 12 holds
+# them at 0.96-1.005 of it from 25 to 40 kPa (higher degrees: a ragged contact width).
 CONTACT_DEGREE_3D = 12
 
 

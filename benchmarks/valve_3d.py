@@ -1,0 +1,104 @@
+"""The 3D valve over a rectangular duct (demos/valve_3d.toml): its closing curve — flow,
+contact area, width and force against the control pressure — and the closing pressure and
+the flow past closure on three meshes; writes its block of docs/valve.md.
+
+    scripts/fsi-env python benchmarks/valve_3d.py [--smoke] [--out results/valve_3d] [--docs F]
+    make valve-3d
+
+The meshes sweep to 30 kPa (1.3 times the closing pressure), the demo to 70 kPa (3 times).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DEMO = ROOT / "demos" / "valve_3d.toml"
+NEAR = [0.0, 10e3, 20e3, 22e3, 23e3, 24e3, 26e3, 30e3]
+MESHES = [("1 plane cell", {"mesh.plane_cells": 1}),
+          ("2 plane cells (the demo's)", {}),
+          ("3 plane cells, 2 fluid layers", {"mesh.plane_cells": 3, "mesh.fluid_cells": 2})]
+SMOKE = {"mesh.plane_cells": 1, "sweep.values": [0.0, 20e3]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--smoke", action="store_true")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "valve_3d")
+    ap.add_argument("--docs", type=Path, default=None)
+    args = ap.parse_args(argv)
+    sys.path.insert(0, str(ROOT))
+    from fsi.report.scripts import load_script, publish
+
+    fsi_run = load_script(ROOT / "benchmarks" / "valve.py").fsi_run
+    out, report = args.out, {}
+    base = SMOKE if args.smoke else {}
+
+    s, wall = fsi_run(out / "demo", base, demo=DEMO)
+    report["demo"] = {
+        "converged": s["converged"], "closing_pressure_Pa": s.get("closing_pressure"),
+        "dofs": s["dofs"], "solve_time_s": s["solve_time_s"], "wall_time_s": wall,
+        "newton_iterations": s["newton_iterations"],
+        "curve": [{"control_pressure_Pa": r["value"], "flow_rate_m3_s": r["flow_rate"],
+                   "open_fraction": r["flow_rate"] / s["sweep"][0]["flow_rate"],
+                   "min_gap_m": r["min_gap"], "contact_area_m2": r.get("contact_area"),
+                   "contact_width": r.get("contact_width"),
+                   "contact_force_N": r.get("contact_force")} for r in s["sweep"]]}
+    print(f"demo: converged {s['converged']}, closing pressure {s.get('closing_pressure')}, "
+          f"solve {s['solve_time_s']:.1f} s")
+
+    conv = []
+    for label, sets in MESHES[:1] if args.smoke else MESHES:
+        sweep = {"sweep.values": [0.0]} if args.smoke else {"sweep.values": NEAR}
+        s, _ = fsi_run(out / label.split()[0], {**base, **sweep, **sets}, demo=DEMO)
+        last = s["sweep"][-1] if s["sweep"] else {}
+        conv.append({"mesh": label, "dofs": s["dofs"], "converged": s["converged"],
+                     "closing_pressure_Pa": s.get("closing_pressure"),
+                     "last_value_Pa": last.get("value"), "flow_rate_m3_s": last.get("flow_rate"),
+                     "contact_area_m2": last.get("contact_area"),
+                     "contact_force_N": last.get("contact_force"),
+                     "solve_time_s": s["solve_time_s"]})
+        print(conv[-1])
+    for key in ("closing_pressure_Pa", "flow_rate_m3_s"):
+        finest = conv[-1][key]
+        for row in conv:
+            row[key + "_vs_finest_percent"] = (
+                None if row[key] is None or not finest else 100.0 * (row[key] / finest - 1))
+    report["meshes"] = conv
+    out.mkdir(parents=True, exist_ok=True)
+    publish(report, block(report), out / "valve_3d.json", args.docs, "valve3d")
+    return 0
+
+
+def block(report: dict) -> str:
+    """The docs block: the demo's closing curve, then the mesh rows."""
+    from fsi.report.scripts import cell, markdown_table as table
+
+    demo = report["demo"]
+    return "\n".join([
+        "", f"Demo (`demos/valve_3d.toml`, {demo['dofs']} dofs): converged "
+        f"{cell(demo['converged'])}, closing pressure {cell(demo['closing_pressure_Pa'])} Pa, "
+        f"{demo['newton_iterations']} Newton iterations, solve {demo['solve_time_s']:.0f} s "
+        f"(whole `fsi run` {demo['wall_time_s']:.0f} s). Closing curve (open fraction: the "
+        "flow over the open valve's):", "",
+        table(demo["curve"], [("control_pressure_Pa", "control pressure (Pa)"),
+                              ("flow_rate_m3_s", "flow rate (m^3/s)"),
+                              ("open_fraction", "open fraction"), ("min_gap_m", "min gap (m)"),
+                              ("contact_area_m2", "contact area (m^2)"),
+                              ("contact_width", "contact width"),
+                              ("contact_force_N", "contact force (N)")]),
+        "", "Against the mesh (each swept 0 ... 30 kPa; the last value's flow and contact):", "",
+        table(report["meshes"],
+              [("mesh", "mesh"), ("dofs", "dofs"), ("converged", "converged"),
+               ("closing_pressure_Pa", "closing pressure (Pa)"),
+               ("closing_pressure_Pa_vs_finest_percent", "vs the finest (%)"),
+               ("flow_rate_m3_s", "flow at the last value (m^3/s)"),
+               ("flow_rate_m3_s_vs_finest_percent", "vs the finest (%)"),
+               ("contact_area_m2", "contact area (m^2)"), ("solve_time_s", "solve s")]),
+        ""])
+
+
+if __name__ == "__main__":
+    sys.exit(main())
