@@ -58,7 +58,9 @@ def membrane_profile(disc: Discretisation, deformed: bool = False
         X = X.copy()
         X[:, 0] += _underside_ux(disc)
     if disc.mesh.mesh.geometry.dim == 3:
-        on_line = np.abs(X[:, 1]) <= 1e-9 * max(np.abs(X).max(), 1.0)
+        # The tolerance from every rank's nodes: a rank may own none of the underside.
+        extent = comm.allreduce(float(np.abs(X).max()) if X.size else 0.0, op=MPI.MAX)
+        on_line = np.abs(X[:, 1]) <= 1e-9 * max(extent, 1.0)
         X, d = X[on_line], d[on_line]
     xs = np.concatenate(comm.allgather(X[:, 0]))
     ds = np.concatenate(comm.allgather(d))
