@@ -294,3 +294,22 @@ def test_3d_valve_touches_holds_the_gap_and_leaks_at_its_corners(shared_tmp):
     assert s["contact_area"] > 0 and s["contact_force"] > 0 and s["closed"] is False
     assert s["leakage"] is None  # not closed: no leakage through a closed valve to report
     assert s["min_gap"] >= 0.99 * 0.03 * 200e-6
+
+
+def test_contact_quadrature_degree_auto_and_given():
+    """0 (auto): the volume forms' degree in 2D, 12 in 3D; a degree given is the degree used."""
+    from types import SimpleNamespace as NS
+
+    from fsi.discretisation.walls import CONTACT_DEGREE_3D, contact_of
+    from fsi.scene import apply_overrides
+
+    def domain(dim):
+        return NS(device=NS(floor=True), dims=NS(H=1.0),
+                  mesh=NS(mesh=NS(geometry=NS(dim=dim))))
+
+    scene = coarse()
+    assert contact_of(scene, domain(2)).quadrature_degree == scene.solver.quadrature_degree
+    assert contact_of(scene, domain(3)).quadrature_degree == CONTACT_DEGREE_3D == 12
+    given = apply_overrides(scene, {"wall.contact_quadrature_degree": 7})
+    assert contact_of(given, domain(2)).quadrature_degree == 7
+    assert contact_of(given, domain(3)).quadrature_degree == 7
