@@ -1,5 +1,6 @@
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -9,6 +10,19 @@ from mpi4py import MPI
 from fsi import scene as scenes
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def pytest_runtest_logreport(report):
+    """On several ranks, a test that fails on one rank only would leave the others waiting in
+    its next collective call for ever (the run hangs until a time limit kills it, with no
+    report): the first failure prints its report and stops every rank."""
+    world = MPI.COMM_WORLD
+    if world.size == 1 or not report.failed:
+        return
+    sys.stderr.write(f"\n==== rank {world.rank}: {report.nodeid} failed ({report.when}); "
+                     f"stopping all {world.size} ranks ====\n{report.longreprtext}\n")
+    sys.stderr.flush()
+    world.Abort(1)
 
 
 @pytest.fixture
