@@ -21,6 +21,7 @@ MESHES = [("1 plane cell", {"mesh.plane_cells": 1}),
           ("2 plane cells (the demo's)", {}),
           ("3 plane cells, 2 fluid layers", {"mesh.plane_cells": 3, "mesh.fluid_cells": 2})]
 SMOKE = {"mesh.plane_cells": 1, "sweep.values": [0.0, 20e3]}
+FIGURE = "valve_3d_contact.png"
 
 
 def main(argv=None) -> int:
@@ -48,6 +49,9 @@ def main(argv=None) -> int:
                    "contact_force_N": r.get("contact_force")} for r in s["sweep"]]}
     print(f"demo: converged {s['converged']}, closing pressure {s.get('closing_pressure')}, "
           f"solve {s['solve_time_s']:.1f} s")
+    from fsi.report.plots import plot_contact_patches
+
+    picture = plot_contact_patches(out / "demo")
 
     conv = []
     for label, sets in MESHES[:1] if args.smoke else MESHES:
@@ -68,15 +72,23 @@ def main(argv=None) -> int:
                 None if row[key] is None or not finest else 100.0 * (row[key] / finest - 1))
     report["meshes"] = conv
     out.mkdir(parents=True, exist_ok=True)
-    publish(report, block(report), out / "valve_3d.json", args.docs, "valve3d")
+    publish(report, block(report, picture is not None), out / "valve_3d.json", args.docs,
+            "valve3d")
+    if args.docs and picture is not None:  # beside the docs file: docs/valve/
+        target = args.docs.parent / args.docs.stem / FIGURE
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(picture.read_bytes())
     return 0
 
 
-def block(report: dict) -> str:
-    """The docs block: the demo's closing curve, then the mesh rows."""
+def block(report: dict, picture: bool = False) -> str:
+    """The docs block: the demo's closing curve (and its contact patches' picture), then the
+    mesh rows."""
     from fsi.report.scripts import cell, markdown_table as table
 
     demo = report["demo"]
+    shown = ["", "The demo's contact patches (`fsi plot`; red: where the wall touches):", "",
+             f"![the 3D valve's contact patches](valve/{FIGURE})"] if picture else []
     return "\n".join([
         "", f"Demo (`demos/valve_3d.toml`, {demo['dofs']} dofs): converged "
         f"{cell(demo['converged'])}, closing pressure {cell(demo['closing_pressure_Pa'])} Pa, "
@@ -89,6 +101,7 @@ def block(report: dict) -> str:
                               ("contact_area_m2", "contact area (m^2)"),
                               ("contact_width", "contact width"),
                               ("contact_force_N", "contact force (N)")]),
+        *shown,
         "", "Against the mesh (each swept 0 ... 30 kPa; the last value's flow and contact):", "",
         table(report["meshes"],
               [("mesh", "mesh"), ("dofs", "dofs"), ("converged", "converged"),

@@ -132,11 +132,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f"fsi: error: '{args.folder}' is not a results folder (no summary.json "
                   "or fit.json)", file=sys.stderr)
             return 2
-        from fsi.report.plots import plot_results
+        from fsi.report.plots import plot_contact_patches, plot_results
 
         if MPI.COMM_WORLD.rank == 0:
-            for path in plot_results(args.folder):
-                print(path)
+            for path in plot_results(args.folder) + [plot_contact_patches(args.folder)]:
+                if path is not None:
+                    print(path)
         return 0
     _logging(args.quiet)
     log = logging.getLogger("fsi")

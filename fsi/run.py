@@ -20,7 +20,7 @@ from fsi.accuracy.estimate import describe, estimate
 from fsi.devices import device_for
 from fsi.reduced.model import summary_block as reduced_model
 from fsi.report import lines
-from fsi.report.contact import closing_pressure
+from fsi.report.contact import closing_pressure, patch_csv
 from fsi.report.contact import summary_block as contact_summary
 from fsi.report.observables import headline, max_deflection, membrane_profile, observables
 from fsi.report.output import Results, scene_toml
@@ -162,6 +162,8 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         suffix = f"_{k:03d}" if sw.parameter else ""
         if len(X):
             results.write_profile(f"profile{suffix}.csv", X, d)
+        if disc.contact is not None and disc.mesh.mesh.geometry.dim == 3:
+            results.write_text(f"contact_patch{suffix}.csv", patch_csv(disc))
         if lines.applies(disc):  # 3D channels: the latest value's lines
             write_lines(results, disc, reduced_model(at_sweep_value(scene, value))
                         if sw.parameter else reduced)

@@ -159,6 +159,9 @@ def test_valve_3d_smoke(tmp_path):
     assert saved["meshes"][0]["converged"] and saved["meshes"][0]["contact_area_m2"] == 0.0
     text = docs.read_text()
     assert "old" not in text and "| control pressure (Pa) |" in text
+    # The demo's contact patches, drawn and put beside the docs file (open: the last value).
+    assert "](valve/valve_3d_contact.png)" in text
+    assert (tmp_path / "valve" / "valve_3d_contact.png").stat().st_size > 10_000
 
 
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")

@@ -294,6 +294,18 @@ def test_3d_valve_touches_holds_the_gap_and_leaks_at_its_corners(shared_tmp):
     assert s["contact_area"] > 0 and s["contact_force"] > 0 and s["closed"] is False
     assert s["leakage"] is None  # not closed: no leakage through a closed valve to report
     assert s["min_gap"] >= 0.99 * 0.03 * 200e-6
+    # The last value's contact patch: its touching points are those of the reported width,
+    # the gap held between the nodes too, the duct open away from the wall's middle.
+    patch = np.loadtxt(shared_tmp / "valve_3d" / "contact_patch_003.csv", delimiter=",",
+                       skiprows=1)
+    shut = patch[:, 3].reshape(41, -1)
+    assert shut.mean(axis=1).max() == pytest.approx(s["contact_width"], abs=1e-12)
+    assert patch[:, 2].min() >= 0.99 * 0.03 * 200e-6 and patch[:, 2].max() > 0.9 * 200e-6
+    if MPI.COMM_WORLD.rank == 0:  # the picture (fsi plot) from those files alone
+        from fsi.report.plots import plot_contact_patches
+
+        assert plot_contact_patches(shared_tmp / "valve_3d").stat().st_size > 10_000
+    MPI.COMM_WORLD.barrier()
 
 
 def test_contact_quadrature_degree_auto_and_given():

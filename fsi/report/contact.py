@@ -80,20 +80,41 @@ def contact_observables(disc: Discretisation, X, d) -> dict:
     return out
 
 
-def contact_width(disc: Discretisation, stations: int = 41) -> float:
+def contact_width(disc: Discretisation) -> float:
     """3D: the largest fraction of the duct's width along which the wall's underside touches
-    (is closer to the floor than the contact's `touching` distance), over `stations` lines
-    across the width along the membrane; lines.POINTS points a line, so it is resolved to
+    (is closer to the floor than the contact's `touching` distance), over the STATIONS lines
+    across the width of `contact_patch`; lines.POINTS points a line, so it is resolved to
     1/(POINTS - 1). 1: the duct is shut there."""
-    d = disc.domain.dims
+    _, _, gap = contact_patch(disc)
+    return float((gap <= disc.contact.touching * disc.scales.length).mean(axis=1).max())
+
+
+# Lines across the width along the membrane, on which contact_patch samples the gap.
+STATIONS = 41
+
+
+def contact_patch(disc: Discretisation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """3D: the distance of the wall's underside to the floor (m) on a grid over the membrane,
+    STATIONS lines along the flow by lines.POINTS points across the meshed width: (x (m),
+    y (m), gap (m, STATIONS by POINTS)), x and y the reference positions."""
+    d, s = disc.domain.dims, disc.scales.length
     # The underside's own extent: a scene without flow meshes the wall alone (no inlet).
     y = np.linspace(*facet_extent(disc.mesh, Marker.INTERFACE, axis=1), lines.POINTS)
-    xs = np.linspace(-d.L / 2, d.L / 2, stations)
+    xs = np.linspace(-d.L / 2, d.L / 2, STATIONS)
     pts = np.vstack([np.column_stack([np.full(len(y), x), y, np.full(len(y), d.H)])
                      for x in xs])
-    u = lines.sample(disc, "displacement", pts).reshape(stations, len(y), -1)
-    touching = d.H + u[:, :, 2] <= disc.contact.touching
-    return float(touching.mean(axis=1).max())
+    u = lines.sample(disc, "displacement", pts).reshape(STATIONS, len(y), -1)
+    return xs * s, y * s, (d.H + u[:, :, 2]) * s
+
+
+def patch_csv(disc: Discretisation) -> str:
+    """contact_patch as CSV text, with whether each point touches (1) or not (0)."""
+    x, y, gap = contact_patch(disc)
+    touching = disc.contact.touching * disc.scales.length
+    rows = ["x_m,y_m,gap_m,touching"] + [
+        f"{x[i]:.10e},{y[j]:.10e},{gap[i, j]:.10e},{int(gap[i, j] <= touching)}"
+        for i in range(len(x)) for j in range(len(y))]
+    return "\n".join(rows) + "\n"
 
 
 def closing_pressure(rows: list[dict], parameter: str, touching: float) -> float | None:

@@ -246,3 +246,56 @@ def _along(folder: Path) -> Path:
     return raster.draw([raster.Panel("x [mm]", "pressure on the centre line [Pa]", series,
                                      title="pressure along the channel")],
                        folder / "pressure_along.png")
+
+
+def plot_contact_patches(folder: Path, panels: int = 4) -> Path | None:
+    """contact_patches.png: a 3D valve sweep's gap under the wall (colour) and the patch
+    where it touches the floor (outlined), at up to `panels` control pressures from the
+    first that touches to the last (the last value alone if none does); from the
+    contact_patch_NNN.csv files. None without them. Drawn with matplotlib (`fsi plot`, the
+    reports), not by the run itself."""
+    folder = Path(folder)
+    names = sorted(folder.glob("contact_patch_[0-9]*.csv"))
+    rows = read_rows(folder / "sweep.csv") if (folder / "sweep.csv").exists() else []
+    if not names or len(rows) < len(names):
+        return None
+    touching = [k for k in range(len(names)) if rows[k].get("contact_force", 0.0) > 0.0]
+    picks = touching or [len(names) - 1]
+    picks = sorted({picks[round(i)] for i in np.linspace(0, len(picks) - 1,
+                                                         min(panels, len(picks)))})
+    plt = pyplot()
+    from matplotlib.colors import LogNorm
+
+    fig, axes = plt.subplots(1, len(picks), figsize=(2.2 * len(picks) + 1.6, 4.2),
+                             squeeze=False, sharey=True, layout="constrained")
+    # Log colours from half the touching distance to the open gap: the near-contact region,
+    # microns against the duct's hundreds, stays visible.
+    limit = float(np.loadtxt(names[-1], delimiter=",", skiprows=1, ndmin=2)[:, 2].max())
+    first = np.loadtxt(names[picks[0]], delimiter=",", skiprows=1, ndmin=2)
+    floor = float(first[:, 2][first[:, 3] > 0].max()) / 2 if first[:, 3].any() else (
+        float(first[:, 2].min()) / 2)
+    norm = LogNorm(vmin=max(floor, 1e-3 * limit) * 1e6, vmax=limit * 1e6)
+    for ax, k in zip(axes[0], picks):
+        data = np.loadtxt(names[k], delimiter=",", skiprows=1, ndmin=2)
+        x, y = np.unique(data[:, 0]), np.unique(data[:, 1])
+        gap = data[:, 2].reshape(len(x), len(y))
+        shut = data[:, 3].reshape(len(x), len(y))
+        if y.min() >= -1e-9 * y.max():  # half the width meshed: mirrored about y = 0
+            y = np.concatenate([-y[:0:-1], y])
+            gap = np.hstack([gap[:, :0:-1], gap])
+            shut = np.hstack([shut[:, :0:-1], shut])
+        image = ax.pcolormesh(x * 1e3, y * 1e3, np.maximum(gap.T * 1e6, norm.vmin),
+                              shading="gouraud", cmap="viridis", norm=norm)
+        if shut.any():
+            ax.contour(x * 1e3, y * 1e3, shut.T, levels=[0.5], colors="red", linewidths=1.2)
+        width = rows[k].get("contact_width")
+        ax.set_title(f"{rows[k]['value'] / 1e3:g} kPa" + (
+            f": {width:.2f} of the width" if width else ": open"), fontsize=9)
+        ax.set_xlabel("x [mm]")
+        ax.set_aspect("equal")
+    axes[0][0].set_ylabel("y across the duct [mm]")
+    fig.colorbar(image, ax=axes[0].tolist(), label="gap to the floor [µm] (red: touching)")
+    path = folder / "contact_patches.png"
+    _save(fig, path)
+    plt.close(fig)
+    return path
