@@ -74,6 +74,7 @@ def test_bad_table_rows_refused(tmp_path):
     ({"end": 1.0}, "'time.step' = 0.0"),
     ({"end": 1.0, "step": 2.0}, "at most time.end"),
     ({"end": 1.0, "step": 0.1, "external_pressure": "sine 1 1e6"}, "< 0"),
+    ({"end": 1.0, "step": 0.1, "jacobian_reuse": 0}, "'time.jacobian_reuse' = 0 must be > 0"),
 ])
 def test_bad_time_section_refused(time, says):
     with pytest.raises(SceneError, match=says):
@@ -230,6 +231,29 @@ def test_resume_on_another_number_of_ranks(shared_tmp, monkeypatch):
     assert resumed["steps"] == 6 and resumed["mpi_ranks"] == 2
     for key in ("displacement_A_x", "displacement_A_y"):
         assert resumed[key] == pytest.approx(whole[key], rel=1e-9)
+
+
+def test_jacobian_reuse_saves_assemblies_not_accuracy(shared_tmp, monkeypatch):
+    """time.jacobian_reuse = 3 assembles fewer Jacobians than a fresh one every iteration (1),
+    and lands on the same answer to the Newton tolerance."""
+    import fsi.solve.snes
+
+    real, count = fsi.solve.snes.fem_petsc.assemble_matrix, {"n": 0}
+
+    def counted(*args, **kw):
+        count["n"] += 1
+        return real(*args, **kw)
+
+    monkeypatch.setattr(fsi.solve.snes.fem_petsc, "assemble_matrix", counted)
+    out = {}
+    for reuse in (1, 3):
+        count["n"] = 0
+        s = flag(**{"time.end": 0.1, "time.step": 0.01, "time.jacobian_reuse": reuse})
+        out[reuse] = (run(s, shared_tmp / f"reuse_{reuse}", write_fields=False), count["n"])
+    (fresh, n_fresh), (reused, n_reused) = out[1], out[3]
+    assert n_reused < n_fresh and reused["newton_iterations"] >= fresh["newton_iterations"]
+    for key in ("displacement_A_x", "displacement_A_y"):
+        assert reused[key] == pytest.approx(fresh[key], rel=1e-6)
 
 
 def test_a_failed_step_says_why_and_keeps_the_series(shared_tmp):

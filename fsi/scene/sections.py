@@ -259,6 +259,13 @@ class Time:
     )
     tolerance: float = param(1e-4, "-", "time.adaptive: local error per step, relative to "
                              "the largest displacement and velocity", positive)
+    jacobian_reuse: int = param(
+        3, "-", "Newton keeps a step's Jacobian and its factorisation for up to this many "
+        "iterations (a step that fails retries with a fresh one at every iteration); each "
+        "step starts with a fresh one, so a resumed run repeats the uninterrupted one; 1: a "
+        "fresh Jacobian at every iteration. [solver.petsc] snes_lag_jacobian overrides it",
+        positive,
+    )
     initial: str = param(
         "rest", "-", "the state at t = 0: 'rest' (no flow, no deformation) or 'steady' (the "
         "steady solution at the loads' t = 0 values, e.g. a valve before its control "

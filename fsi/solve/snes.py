@@ -158,6 +158,9 @@ class NonlinearProblem:
         self.step_cuts = 0
 
         comm = u.function_space.mesh.comm
+        # Newton assembles the Jacobian at every this many iterations of a solve (each solve
+        # starts with a fresh one); 1: at every iteration.
+        self.jacobian_lag = 1
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(petsc_options_prefix)
         user = dict(petsc_options or {})
@@ -233,6 +236,8 @@ class NonlinearProblem:
         return not gap.norm(PETSc.NormType.NORM_INFINITY) <= LIFTING_ROUNDOFF * scale
 
     def _J(self, snes, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
+        if snes is not None and snes.getIterationNumber() % self.jacobian_lag:
+            return  # A unchanged: PETSc keeps its factorisation too
         t0 = PETSc.Log.getTime()
         A.zeroEntries()
         fem_petsc.assemble_matrix(A, self.a, bcs=self.bcs)

@@ -1,6 +1,8 @@
 """Time integration of a transient scene: one Newton solve of the monolithic system per step
 (BDF2, or backward Euler), the loads following their time histories, the step halved when
-Newton fails and, with time.adaptive, chosen from BDF2's local error estimate.
+Newton fails and, with time.adaptive, chosen from BDF2's local error estimate. Newton keeps a
+step's Jacobian for time.jacobian_reuse iterations (measured: 1.4 times faster on the valve
+step for 3 more iterations of 444, docs/transient.md).
 
 The state is predicted by extrapolating the previous levels (Newton's start). With
 time.adaptive the predictor is quadratic, so that its distance to the solution is of the
@@ -86,6 +88,13 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
     """From clock.time to time.end; on_step(clock, report) after every step. Raises
     TransientError (the state at the last step reached) when a step fails after
     solver.max_retries halvings."""
+    try:
+        return _steps(solver, clock, on_step)
+    finally:  # a steady solve after it assembles at every iteration again
+        solver.problem.jacobian_lag = 1
+
+
+def _steps(solver, clock: Clock, on_step) -> Clock:
     scene, disc, problem = solver.scene, solver.disc, solver.problem
     tc, scales = scene.time, disc.scales
     end = tc.end / scales.time
@@ -95,6 +104,9 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
     previous, before = disc.time.previous.x.array, disc.time.before.x.array
     watched = _watched_dofs(disc) if tc.adaptive else None
     following = histories(scene)
+    # The user's own PETSc lag, if given, stays theirs (it counts from each solve's start too
+    # unless they make it persist across solves).
+    reuse = 1 if "snes_lag_jacobian" in scene.solver.petsc else tc.jacobian_reuse
     while clock.time < end * (1 - 1e-12):
         dt = min(step, end - clock.time)
         if end - clock.time - dt < SLIVER * dt:
@@ -109,6 +121,8 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
             for bc in disc.bcs:  # the boundary values of the new time, exactly
                 bc.set(x)
             disc.state.x.scatter_forward()
+            # A retry: a fresh Jacobian at every iteration, Newton as sure as it can be.
+            problem.jacobian_lag = reuse if retries == 0 and extrapolate else 1
             report = problem.solve()
             valid = report.converged and _valid(problem)
             error = (_local_error(x, predicted, watched, disc.state.function_space.mesh.comm)
