@@ -12,10 +12,10 @@ COPY . /src
 # fetched go again) and makes the venv with the editable install.
 RUN bash scripts/setup && rm -rf /var/lib/apt/lists/*
 ENV OPENBLAS_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-# The image's check: the whole test suite serially, its 2-rank comparisons included (they
-# spawn mpirun; CI runs the 2-rank pass of every test on the host). What the tests leave in
+# The image's check: the tests that prove its stack (Makefile: IMAGE_TESTS, a few minutes;
+# CI runs the whole suite, serially and on 2 ranks, on the host). What the tests leave in
 # /tmp and results/ goes; the FFCx JIT cache (/root/.cache/fenics) stays, so runs start warm.
-RUN make test-serial && rm -rf /tmp/* /src/results
+RUN make test-image && rm -rf /tmp/* /src/results
 # Absolute, so that `podman run -w DIR` (or docker run -w) still finds it.
 ENTRYPOINT ["/src/scripts/fsi-env"]
 CMD ["fsi", "--help"]

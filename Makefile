@@ -3,7 +3,7 @@
 ENV := scripts/fsi-env
 PYTEST := python -m pytest -q -p no:cacheprovider --color=no
 
-.PHONY: setup demo test test-serial test-mpi notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow reduced-2d transient valve-step valve valve-3d scaling container clean
+.PHONY: setup demo test test-serial test-mpi test-image notebooks bench command-time thin-walls error-estimate fit-recovery stress validate channel-3d shallow reduced-2d transient valve-step valve valve-3d scaling container clean
 
 setup:
 	bash scripts/setup
@@ -20,6 +20,22 @@ test-serial: setup
 
 test-mpi: setup
 	$(ENV) mpirun -n 2 tests/mpi-pytest $(PYTEST)
+
+# The container image's own check (Dockerfile): the tests that prove its stack works (scenes
+# and refusals, gmsh in 2D and 3D, dolfinx and PETSc on the paper scene, Turek-Hron and the
+# 3D membrane, `fsi` commands, pyvista pictures, adios4dolfinx restarts, mpirun on 2 ranks,
+# the notebooks' kernel) in a few minutes. The whole suite runs on the host (`make test`).
+IMAGE_TESTS := tests/test_layout.py tests/test_scene.py tests/test_bad_input.py \
+	tests/test_devices.py tests/test_mesh_file.py tests/test_sizes.py tests/test_raster.py \
+	tests/test_poiseuille.py tests/test_rigid_channel.py tests/test_fsi.py tests/test_cli.py \
+	tests/test_resume.py tests/test_petsc_options.py tests/test_turek_hron.py \
+	tests/test_membrane_3d.py \
+	'tests/test_transient.py::test_resume_on_another_number_of_ranks' \
+	'tests/test_notebooks.py::test_notebook_runs_on_coarse_meshes[notebook_fig9]' \
+	'tests/test_notebooks.py::test_notebook_runs_on_coarse_meshes[notebook_transient]'
+
+test-image: setup
+	$(ENV) $(PYTEST) $(IMAGE_TESTS)
 
 # Work-precision benchmark (not a test): prints a table, writes results/bench/bench.json and
 # bench.png, and regenerates the tables in docs/performance.md. About 9 minutes.
@@ -102,7 +118,7 @@ notebooks: setup
 	done
 
 # The Dockerfile's image `fsi`, built with podman (scripts/container: installs podman, makes the
-# debian:trixie base image locally when missing). The build runs `make test-serial` inside it.
+# debian:trixie base image locally when missing). The build runs `make test-image` inside it.
 container:
 	bash scripts/container
 
