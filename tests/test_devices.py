@@ -70,3 +70,21 @@ def test_membrane_refinement_splits_every_cell():
     assert len(fine_x) == 2 * len(coarse_x) - 1 and len(fine_z) == 2 * len(coarse_z) - 1
     assert np.allclose(fine_x[::2], coarse_x, atol=1e-8)
     assert np.allclose(fine_z[::2], coarse_z, atol=1e-8)
+
+
+def test_a_mesh_key_the_device_does_not_read_is_named(caplog):
+    """Mesh keys are shared across devices (not refused), but one a device does not read is
+    named in a warning, once; the demos set none."""
+    import logging
+
+    base = scenes.load(ROOT / "demos" / "microchannel_2d.toml")
+    with caplog.at_level(logging.WARNING):
+        device_for(scenes.apply_overrides(base, {"mesh.plane_cells": 7}))
+        device_for(scenes.apply_overrides(base, {"mesh.plane_cells": 7}))
+    said = [r.getMessage() for r in caplog.records if "not used by" in r.getMessage()]
+    assert said == ["mesh.plane_cells = 7: not used by the channel device, no effect"]
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        for demo in sorted((ROOT / "demos").glob("*.toml")):
+            device_for(scenes.load(demo))
+    assert not [r for r in caplog.records if "not used by" in r.getMessage()]

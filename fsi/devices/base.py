@@ -5,12 +5,13 @@ conditions, the scene keys it accepts and its observables; `fsi.devices` maps
 from __future__ import annotations
 
 import dataclasses
+import logging
 from dataclasses import dataclass, field
 from typing import Callable, Optional
 
 from fsi.fem.conditions import boundary_condition, mirror_conditions
 from fsi.fem.inflow import inlet_conditions
-from fsi.scene import Geometry, Scene, SceneError, Wall
+from fsi.scene import Geometry, Mesh, Scene, SceneError, Wall
 from fsi.scene.physics import Physics, Scales, choose_physics, choose_scales
 from geometry import ChannelDims, Marker, MeshResult
 
@@ -20,6 +21,10 @@ SOLID_WALLS = ("neo-hookean", "saint-venant-kirchhoff", "rigid")
 # Keys every device reads: the mesh-motion weight scales with the wall's cell size,
 # geometry.t / mesh.membrane_cells halved mesh.refinement times (fsi.discretisation.coupled).
 COMMON_MESH_KEYS = ("membrane_cells", "refinement")
+# The unread mesh keys already named, by device (a run builds several meshes).
+_WARNED: set = set()
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -141,7 +146,15 @@ class Device:
                                      f"geometry.device = {self.name!r}: it has no floor for "
                                      "the wall to touch; remove it")
         # Geometry keys it does not read are refused (a silent no-op otherwise). Mesh keys
-        # are shared settings and are not checked: scripts set them across devices.
+        # are shared settings that scripts set across devices: those it does not read are
+        # named in a warning (once a run), not refused.
+        unread = tuple(f"mesh.{f.name} = {getattr(scene.mesh, f.name)!r}"
+                       for f in dataclasses.fields(Mesh) if not self.reads(f"mesh.{f.name}")
+                       and getattr(scene.mesh, f.name) != getattr(Mesh(), f.name))
+        if unread and (self.name, unread) not in _WARNED:
+            _WARNED.add((self.name, unread))
+            log.warning("%s: not used by the %s device, no effect", ", ".join(unread),
+                        self.name)
         given, default = scene.geometry, Geometry()
         for f in dataclasses.fields(Geometry):
             key = f"geometry.{f.name}"
