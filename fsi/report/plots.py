@@ -289,8 +289,9 @@ def plot_contact_patches(folder: Path, panels: int = 4) -> Path | None:
         if shut.any():
             ax.contour(x * 1e3, y * 1e3, shut.T, levels=[0.5], colors="red", linewidths=1.2)
         width = rows[k].get("contact_width")
-        ax.set_title(f"{rows[k]['value'] / 1e3:g} kPa" + (
-            f": {width:.2f} of the width" if width else ": open"), fontsize=9)
+        state = (f"{width:.2f} of the width" if width else
+                 "touching, narrower than the grid" if rows[k].get("contact_force") else "open")
+        ax.set_title(f"{rows[k]['value'] / 1e3:g} kPa: {state}", fontsize=9)
         ax.set_xlabel("x [mm]")
         ax.set_aspect("equal")
     axes[0][0].set_ylabel("y across the duct [mm]")
