@@ -254,6 +254,12 @@ def test_jacobian_reuse_saves_assemblies_not_accuracy(shared_tmp, monkeypatch):
     assert n_reused < n_fresh and reused["newton_iterations"] >= fresh["newton_iterations"]
     for key in ("displacement_A_x", "displacement_A_y"):
         assert reused[key] == pytest.approx(fresh[key], rel=1e-6)
+    # The user's own PETSc lag replaces it: PETSc's lag of 1 assembles as often as reuse 1.
+    count["n"] = 0
+    s = flag(**{"time.end": 0.1, "time.step": 0.01, "time.jacobian_reuse": 3,
+                "solver.petsc": {"snes_lag_jacobian": 1}})
+    theirs = run(s, shared_tmp / "theirs", write_fields=False)
+    assert count["n"] == n_fresh and theirs["newton_iterations"] == fresh["newton_iterations"]
 
 
 def test_a_failed_step_says_why_and_keeps_the_series(shared_tmp):

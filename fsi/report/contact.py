@@ -85,18 +85,18 @@ def contact_width(disc: Discretisation) -> float:
     (is closer to the floor than the contact's `touching` distance), over the STATIONS lines
     across the width of `contact_patch`; lines.POINTS points a line, so it is resolved to
     1/(POINTS - 1). 1: the duct is shut there."""
-    _, _, gap = contact_patch(disc)
-    return float((gap <= disc.contact.touching * disc.scales.length).mean(axis=1).max())
+    return float(contact_patch(disc)[3].mean(axis=1).max())
 
 
 # Lines across the width along the membrane, on which contact_patch samples the gap.
 STATIONS = 41
 
 
-def contact_patch(disc: Discretisation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def contact_patch(disc: Discretisation) -> tuple[np.ndarray, ...]:
     """3D: the distance of the wall's underside to the floor (m) on a grid over the membrane,
     STATIONS lines along the flow by lines.POINTS points across the meshed width: (x (m),
-    y (m), gap (m, STATIONS by POINTS)), x and y the reference positions."""
+    y (m), gap (m, STATIONS by POINTS), touching (gap within the contact's `touching`
+    distance)), x and y the reference positions."""
     d, s = disc.domain.dims, disc.scales.length
     # The underside's own extent: a scene without flow meshes the wall alone (no inlet).
     y = np.linspace(*facet_extent(disc.mesh, Marker.INTERFACE, axis=1), lines.POINTS)
@@ -104,15 +104,15 @@ def contact_patch(disc: Discretisation) -> tuple[np.ndarray, np.ndarray, np.ndar
     pts = np.vstack([np.column_stack([np.full(len(y), x), y, np.full(len(y), d.H)])
                      for x in xs])
     u = lines.sample(disc, "displacement", pts).reshape(STATIONS, len(y), -1)
-    return xs * s, y * s, (d.H + u[:, :, 2]) * s
+    gap = d.H + u[:, :, 2]  # scaled
+    return xs * s, y * s, gap * s, gap <= disc.contact.touching
 
 
 def patch_csv(disc: Discretisation) -> str:
     """contact_patch as CSV text, with whether each point touches (1) or not (0)."""
-    x, y, gap = contact_patch(disc)
-    touching = disc.contact.touching * disc.scales.length
+    x, y, gap, touching = contact_patch(disc)
     rows = ["x_m,y_m,gap_m,touching"] + [
-        f"{x[i]:.10e},{y[j]:.10e},{gap[i, j]:.10e},{int(gap[i, j] <= touching)}"
+        f"{x[i]:.10e},{y[j]:.10e},{gap[i, j]:.10e},{int(touching[i, j])}"
         for i in range(len(x)) for j in range(len(y))]
     return "\n".join(rows) + "\n"
 

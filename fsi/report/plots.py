@@ -270,13 +270,15 @@ def plot_contact_patches(folder: Path, panels: int = 4) -> Path | None:
                              squeeze=False, sharey=True, layout="constrained")
     # Log colours from half the touching distance to the open gap: the near-contact region,
     # microns against the duct's hundreds, stays visible.
-    limit = float(np.loadtxt(names[-1], delimiter=",", skiprows=1, ndmin=2)[:, 2].max())
-    first = np.loadtxt(names[picks[0]], delimiter=",", skiprows=1, ndmin=2)
+    grids = {k: np.loadtxt(names[k], delimiter=",", skiprows=1, ndmin=2)
+             for k in {*picks, len(names) - 1}}
+    limit = float(grids[len(names) - 1][:, 2].max())
+    first = grids[picks[0]]
     floor = float(first[:, 2][first[:, 3] > 0].max()) / 2 if first[:, 3].any() else (
         float(first[:, 2].min()) / 2)
     norm = LogNorm(vmin=max(floor, 1e-3 * limit) * 1e6, vmax=limit * 1e6)
     for ax, k in zip(axes[0], picks):
-        data = np.loadtxt(names[k], delimiter=",", skiprows=1, ndmin=2)
+        data = grids[k]
         x, y = np.unique(data[:, 0]), np.unique(data[:, 1])
         gap = data[:, 2].reshape(len(x), len(y))
         shut = data[:, 3].reshape(len(x), len(y))
