@@ -1,6 +1,8 @@
 """The 3D valve over a rectangular duct (demos/valve_3d.toml): its closing curve — flow,
 contact area, width and force against the control pressure — and the closing pressure and
-the flow past closure on three meshes; writes its block of docs/valve.md.
+the flow past closure on three meshes; the same valve over a rounded duct
+(demos/valve_3d_rounded.toml): its closing curve, where it seals, and its leakage against the
+lubrication flow through the gap it leaves; writes its block of docs/valve.md.
 
     scripts/fsi-env python benchmarks/valve_3d.py [--smoke] [--out results/valve_3d] [--docs F]
     make valve-3d
@@ -16,11 +18,14 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = ROOT / "demos" / "valve_3d.toml"
+ROUNDED = ROOT / "demos" / "valve_3d_rounded.toml"
 NEAR = [0.0, 10e3, 20e3, 22e3, 23e3, 24e3, 26e3, 30e3]
 MESHES = [("1 plane cell", {"mesh.plane_cells": 1}),
           ("2 plane cells (the demo's)", {}),
           ("3 plane cells, 2 fluid layers", {"mesh.plane_cells": 3, "mesh.fluid_cells": 2})]
 SMOKE = {"mesh.plane_cells": 1, "sweep.values": [0.0, 20e3]}
+# The rounded duct touches below 10 kPa, and its contact onset takes a minute on one core.
+ROUNDED_SMOKE = {"mesh.plane_cells": 1, "sweep.values": [0.0, 5e3]}
 FIGURE = "valve_3d_contact.png"
 
 
@@ -53,6 +58,11 @@ def main(argv=None) -> int:
 
     picture = plot_contact_patches(out / "demo")
 
+    s, wall = fsi_run(out / "rounded", ROUNDED_SMOKE if args.smoke else {}, demo=ROUNDED)
+    report["rounded"] = rounded_curve(s, wall, out / "rounded")
+    print(f"rounded: converged {s['converged']}, closing pressure {s.get('closing_pressure')}, "
+          f"solve {s['solve_time_s']:.1f} s")
+
     conv = []
     for label, sets in MESHES[:1] if args.smoke else MESHES:
         sweep = {"sweep.values": [0.0]} if args.smoke else {"sweep.values": NEAR}
@@ -81,6 +91,44 @@ def main(argv=None) -> int:
     return 0
 
 
+def rounded_curve(s: dict, wall: float, folder: Path) -> dict:
+    """The rounded duct's run: per control pressure the flow, whether it is closed, and the
+    lubrication flow (fsi.report.contact.lubrication_leakage) through the gap field of its
+    contact patch under the pressure left across the membrane (the inlet's less the ducts'
+    drop at that flow, the ducts as lubrication channels of the rounded section)."""
+    import numpy as np
+
+    from fsi.report.contact import lubrication_leakage
+    from fsi.scene import load
+
+    scene = load(ROUNDED)
+    g, eta = scene.geometry, scene.fluid.viscosity
+    y = np.linspace(-g.W / 2, g.W / 2, 2001)
+    depth = g.H - (g.H - g.edge_depth * g.H) * (2 * y / g.W) ** 2
+    ducts = 12 * eta * (g.Lu + g.Ld) / np.trapezoid(depth**3, y)
+    curve = []
+    for k, r in enumerate(s["sweep"]):
+        row = {"control_pressure_Pa": r["value"], "flow_rate_m3_s": r["flow_rate"],
+               "open_fraction": r["flow_rate"] / s["sweep"][0]["flow_rate"],
+               "min_gap_m": r["min_gap"], "contact_width": r.get("contact_width"),
+               "contact_force_N": r.get("contact_force"), "closed": bool(r.get("closed")),
+               "lubrication_m3_s": None, "leakage_vs_lubrication": None}
+        patch = folder / f"contact_patch_{k:03d}.csv"
+        if row["closed"] and patch.exists():
+            data = np.loadtxt(patch, delimiter=",", skiprows=1)
+            x, yy = np.unique(data[:, 0]), np.unique(data[:, 1])
+            gap = data[:, 2].reshape(len(x), len(yy))
+            across = scene.fluid.inlet_pressure - ducts * r["flow_rate"]
+            q = lubrication_leakage(x, yy, gap, eta, across,
+                                    mirror=2.0 if scene.mesh.half_width else 1.0)
+            row["lubrication_m3_s"] = q
+            row["leakage_vs_lubrication"] = r["flow_rate"] / q
+        curve.append(row)
+    return {"converged": s["converged"], "closing_pressure_Pa": s.get("closing_pressure"),
+            "dofs": s["dofs"], "solve_time_s": s["solve_time_s"], "wall_time_s": wall,
+            "newton_iterations": s["newton_iterations"], "curve": curve}
+
+
 def block(report: dict, picture: bool = False) -> str:
     """The docs block: the demo's closing curve (and its contact patches' picture), then the
     mesh rows."""
@@ -102,6 +150,7 @@ def block(report: dict, picture: bool = False) -> str:
                               ("contact_width", "contact width"),
                               ("contact_force_N", "contact force (N)")]),
         *shown,
+        *rounded_block(report["rounded"]),
         "", "Against the mesh (each swept 0 ... 30 kPa; the last value's flow and contact):", "",
         table(report["meshes"],
               [("mesh", "mesh"), ("dofs", "dofs"), ("converged", "converged"),
@@ -111,6 +160,28 @@ def block(report: dict, picture: bool = False) -> str:
                ("flow_rate_m3_s_vs_finest_percent", "vs the finest (%)"),
                ("contact_area_m2", "contact area (m^2)"), ("solve_time_s", "solve s")]),
         ""])
+
+
+def rounded_block(rounded: dict) -> list[str]:
+    from fsi.report.scripts import cell, markdown_table as table
+
+    return [
+        "", f"Rounded duct (`demos/valve_3d_rounded.toml`, {rounded['dofs']} dofs): converged "
+        f"{cell(rounded['converged'])}, first contact {cell(rounded['closing_pressure_Pa'])} "
+        f"Pa, {rounded['newton_iterations']} Newton iterations, solve "
+        f"{rounded['solve_time_s']:.0f} s (whole `fsi run` {rounded['wall_time_s']:.0f} s). "
+        "Closed: a line across the width all touching or no deeper than the edge depth; "
+        "lubrication: the flow the pressure left across the membrane drives through the "
+        "contact patch's gap field:", "",
+        table(rounded["curve"], [("control_pressure_Pa", "control pressure (Pa)"),
+                                 ("flow_rate_m3_s", "flow rate (m^3/s)"),
+                                 ("open_fraction", "open fraction"),
+                                 ("min_gap_m", "min gap (m)"),
+                                 ("contact_width", "contact width"),
+                                 ("contact_force_N", "contact force (N)"),
+                                 ("closed", "closed"),
+                                 ("lubrication_m3_s", "lubrication flow (m^3/s)"),
+                                 ("leakage_vs_lubrication", "leakage / lubrication")])]
 
 
 if __name__ == "__main__":

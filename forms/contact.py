@@ -11,6 +11,10 @@ from __future__ import annotations
 
 import ufl
 
+# The ramp's width as a fraction of the gap: the penalty's slope grows from 0 to the full
+# stiffness over it, so that Newton's tangent is continuous at the onset.
+CONTACT_RAMP = 0.1
+
 
 def smooth_ramp(x, width):
     """0 for x <= 0, x^2 / (2 w) up to w, x - w/2 beyond: a ramp whose slope goes from 0 to 1

@@ -149,7 +149,9 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         if disc.contact is None or not sw.parameter:
             return {}
         touch = disc.contact.touching * disc.scales.length
-        return {"closing_pressure": closing_pressure(rows, sw.parameter, touch)}
+        floor = disc.domain.floor
+        ceiling = floor.edge * disc.scales.length if floor is not None else float("inf")
+        return {"closing_pressure": closing_pressure(rows, sw.parameter, touch, ceiling)}
 
     def on_value(value, report, iterations):
         t0 = time.perf_counter()

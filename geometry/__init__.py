@@ -7,7 +7,7 @@ from geometry.channel2d import (
     build_channel_2d,
     build_straight_channel_2d,
 )
-from geometry.channel3d import build_channel_3d, build_channel_3d_hex
+from geometry.channel3d import RoundedFloor, build_channel_3d, build_channel_3d_hex
 from geometry.couette2d import build_couette_2d
 from geometry.membrane3d import build_membrane_3d, build_membrane_3d_hex
 from geometry.mesh_file import MeshFileError, read_mesh_file, roles_present
@@ -20,6 +20,7 @@ __all__ = [
     "Marker",
     "MeshFileError",
     "MeshResult",
+    "RoundedFloor",
     "TurekHronDims",
     "TurekHronSizing",
     "build_channel_2d",

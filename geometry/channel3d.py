@@ -11,9 +11,16 @@ The plan (z = 0) is triangulated, fine over the membrane and coarser towards the
 (build_channel_3d_hex), and extruded through the height in layers, then the membrane's part
 of the roof through t: a thin duct needs few cells across its height but many along it, and
 the extrusion keeps the fluid and the membrane conforming on their shared face.
+
+A rounded duct (RoundedFloor) is the same mesh with its fluid nodes moved up, after meshing,
+onto a parabolic floor: z -> f(y) + z (H - f(y)) / H, so every tag and the membrane stay as
+they are and the cells keep their layers between the floor and the roof.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
 
 from mpi4py import MPI
 
@@ -23,9 +30,45 @@ from geometry.channel2d import ChannelDims, Marker
 from geometry.meshing import MeshResult, add_groups, gmsh_session, to_dolfinx
 
 
+@dataclass(frozen=True)
+class RoundedFloor:
+    """A duct's floor rising as a parabola across the width from z = 0 on its centreline to
+    `edge` below the roof (z = H) at the side walls y = +-W/2: the cross-section of a valve's
+    flow channel moulded on reflowed resist, whose rounded edges the membrane can seal
+    against. A real channel's depth goes to 0 at its edges; `edge` > 0 keeps a cell there."""
+
+    H: float
+    W: float
+    edge: float  # the depth left at the side walls
+
+    def height(self, y):
+        """The floor's height at y (numpy arrays and UFL expressions alike)."""
+        return (self.H - self.edge) * (2.0 * y / self.W) ** 2
+
+    def slope(self, y):
+        """d height / dy."""
+        return (self.H - self.edge) * 8.0 * y / self.W**2
+
+
+def _raise_floor(model, floor: Optional[RoundedFloor]) -> None:
+    """Move the generated mesh's fluid nodes (z <= H) onto `floor`, each keeping its fraction
+    of the height between the floor and the roof."""
+    if floor is None:
+        return
+    tags, xyz, _ = model.mesh.getNodes()
+    xyz = xyz.reshape(-1, 3)
+    below = xyz[:, 2] <= floor.H * (1.0 + 1e-12)
+    f = floor.height(xyz[below, 1])
+    z = xyz[below, 2]
+    xyz[below, 2] = f + z * (floor.H - f) / floor.H
+    for tag, point in zip(tags[below], xyz[below]):
+        model.mesh.setNode(int(tag), point.tolist(), [])
+
+
 def build_channel_3d(dims: ChannelDims, W: float, h_membrane: float, h_far: float,
                      fluid_layers: int, membrane_layers: int, half: bool = True,
-                     comm: MPI.Comm = MPI.COMM_WORLD) -> MeshResult:
+                     comm: MPI.Comm = MPI.COMM_WORLD,
+                     floor: Optional[RoundedFloor] = None) -> MeshResult:
     H, L, t, Lu, Ld = dims.H, dims.L, dims.t, dims.Lu, dims.Ld
     xs = [-(Lu + L / 2), -L / 2, L / 2, L / 2 + Ld]
     ys = [0.0, W / 2] if half else [-W / 2, 0.0, W / 2]  # a line on y = 0: centreline nodes
@@ -57,12 +100,14 @@ def build_channel_3d(dims: ChannelDims, W: float, h_membrane: float, h_far: floa
             _tag(model, xs, ys, H, L, t, half, eps)
             gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
             model.mesh.generate(3)
+            _raise_floor(model, floor)
         return to_dolfinx(model, comm, gdim=3)
 
 
 def build_channel_3d_hex(dims: ChannelDims, W: float, along: list[list[float]],
                          cross: list[float], fluid_layers: int, membrane_layers: int,
-                         half: bool = True, comm: MPI.Comm = MPI.COMM_WORLD) -> MeshResult:
+                         half: bool = True, comm: MPI.Comm = MPI.COMM_WORLD,
+                         floor: Optional[RoundedFloor] = None) -> MeshResult:
     """Structured hexahedra: a plan of rectangles extruded through H in `fluid_layers`
     layers, then the membrane's part of the roof through t in `membrane_layers`. `along`:
     the node fractions of the upstream duct, the membrane and the downstream duct, each from
@@ -96,6 +141,7 @@ def build_channel_3d_hex(dims: ChannelDims, W: float, along: list[list[float]],
             geo.synchronize()
             _tag(model, xs, ys, H, L, t, half, eps)
             model.mesh.generate(3)
+            _raise_floor(model, floor)
         return to_dolfinx(model, comm, gdim=3)
 
 

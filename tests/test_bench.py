@@ -161,6 +161,12 @@ def test_valve_3d_smoke(tmp_path):
     assert "old" not in text and "| control pressure (Pa) |" in text
     # The demo's contact patches, drawn and put beside the docs file (open: the last value).
     assert "](valve/valve_3d_contact.png)" in text
+    # The rounded duct's curve, short of the floor: open, no lubrication estimate.
+    rounded = saved["rounded"]["curve"]
+    assert saved["rounded"]["converged"] and [r["control_pressure_Pa"] for r in rounded] == [
+        0.0, 5e3]
+    assert not any(r["closed"] for r in rounded) and rounded[1]["lubrication_m3_s"] is None
+    assert 0.0 < rounded[1]["open_fraction"] < 1.0 and "Rounded duct" in text
     assert (tmp_path / "valve" / "valve_3d_contact.png").stat().st_size > 10_000
 
 

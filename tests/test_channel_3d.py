@@ -262,3 +262,50 @@ def test_truncated_rigid_ends_are_exact_duct_flow():
     obs, _, _ = solved(**{"wall.model": "rigid", "mesh.plane_cells": 3, "mesh.fluid_cells": 2})
     exact = rigid_channel.pressure_drop(5e-2 * g.H * g.W, g.W, g.H, 1e-3, g.Lu + g.L + g.Ld)
     assert obs["pressure_drop"] == pytest.approx(exact, rel=1e-3)
+
+
+def _rounded_duct(cells: str, refinement: int):
+    from fsi.devices import device_for
+
+    scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / "valve_3d_rounded.toml"), {
+        **COARSE, "mesh.cell_type": cells, "mesh.refinement": refinement,
+        "geometry.Lu": 1e-3, "geometry.Ld": 1e-3})
+    device = device_for(scene)
+    return scene, device.build(scene, device.scales(scene, device.physics(scene)),
+                               MPI.COMM_WORLD)
+
+
+@pytest.mark.parametrize("cells", ["hexahedron", "tetrahedron"])
+def test_rounded_duct_floor_is_the_parabola_and_its_volume_converges(cells):
+    """geometry.cross_section = 'rounded': every floor node on the parabola, the roof and the
+    membrane where they were, and the fluid's volume converging at second order to the
+    cross-section's area times the length (the faces are straight between the nodes)."""
+    from dolfinx import fem
+    from dolfinx.mesh import entities_to_geometry
+    import ufl
+    from geometry import Marker
+
+    errors = []
+    for refinement in (0, 1):  # every cell halved
+        scene, domain = _rounded_duct(cells, refinement)
+        floor, msh = domain.floor, domain.mesh.mesh
+        assert floor.H == pytest.approx(1.0) and floor.edge == pytest.approx(0.05)
+        x = msh.geometry.x
+        walls = domain.mesh.facet_tags.find(Marker.WALL)
+        nodes = np.unique(entities_to_geometry(msh, 2, walls).reshape(-1)) if len(walls) else []
+        on_floor = [i for i in nodes if x[i, 2] < floor.H - floor.edge * 0.999]
+        assert np.allclose(x[on_floor, 2], floor.height(x[on_floor, 1]), rtol=0, atol=1e-12)
+        assert MPI.COMM_WORLD.allreduce(len(on_floor)) > 10
+        top = msh.comm.allreduce(x[:, 2].max(), op=MPI.MAX)
+        assert top == pytest.approx(floor.H + scene.geometry.t / scene.geometry.H, abs=1e-12)
+        dx = ufl.Measure("dx", domain=msh, subdomain_data=domain.mesh.cell_tags)
+        volume = msh.comm.allreduce(fem.assemble_scalar(fem.form(1.0 * dx(Marker.FLUID))))
+        d = domain.dims
+        # The half width meshed: the area of H - f over it.
+        exact = (d.Lu + d.L + d.Ld) * floor.W / 2 * (floor.H - (floor.H - floor.edge) / 3.0)
+        assert volume < exact  # the chords lie above the parabola
+        errors.append(1.0 - volume / exact)
+    # Measured: hexahedra 0.93 % then 0.23 %; tetrahedra (two cells across the half width
+    # at first) 6.1 % then 1.9 %.
+    assert errors[0] < (0.02 if cells == "hexahedron" else 0.1), errors
+    assert math.log2(errors[0] / errors[1]) > 1.5, errors

@@ -125,6 +125,29 @@ def test_closing_pressure_is_the_onset_interpolated():
     assert closing_pressure(two, "load.external_pressure", 2.0) == pytest.approx(17.5)
     assert closing_pressure(two, "fluid.viscosity", 2.0) is None
     assert closing_pressure(two[1:], "load.external_pressure", 2.0) is None
+    # A ceiling (a rounded duct's edge depth) keeps rows whose min_gap is the clamped edge's
+    # out of the quadratic: the rows below it, with the first in contact, are linear.
+    edge = [{"value": v, "min_gap": g, "contact_force": f}
+            for v, g, f in ((0.0, 5.0, 0.0), (10.0, 4.0, 0.0), (15.0, 3.0, 0.0), (20.0, 1.0, 1.0))]
+    assert closing_pressure(edge, "load.external_pressure", 2.0, ceiling=5.0) == \
+        pytest.approx(17.5)
+    assert closing_pressure(edge, "load.external_pressure", 2.0) == pytest.approx(15.0)
+
+
+def test_lubrication_leakage_of_a_uniform_and_a_graded_gap():
+    """W g^3 dp / (12 eta L) for a uniform gap; lines in series along x, in parallel
+    across y, for a gap that varies (exact up to the trapezoids' error, small here)."""
+    from fsi.report.contact import lubrication_leakage
+
+    x, y = np.linspace(-0.5e-3, 0.5e-3, 41), np.linspace(0.0, 1.5e-3, 41)
+    g = np.full((41, 41), 6e-6)
+    exact = 3e-3 * 6e-6**3 * 3e3 / (12 * 0.05 * 1e-3)
+    assert lubrication_leakage(x, y, g, 0.05, 3e3, mirror=2.0) == pytest.approx(exact,
+                                                                                  rel=1e-12)
+    across = 6e-6 * (1.0 + (y / 1.5e-3) ** 2)  # a gap that grows toward the side
+    q = lubrication_leakage(x, y, np.tile(across, (41, 1)), 0.05, 3e3)
+    by_parts = 6e-6**3 * 1.5e-3 * (1 + 1 + 3 / 5 + 1 / 7 * 1) * 3e3 / (12 * 0.05 * 1e-3)
+    assert q == pytest.approx(by_parts, rel=2e-3)
 
 
 @pytest.mark.parametrize("overrides, words", [
@@ -316,7 +339,7 @@ def test_contact_quadrature_degree_auto_and_given():
     from fsi.scene import apply_overrides
 
     def domain(dim):
-        return NS(device=NS(floor=True), dims=NS(H=1.0),
+        return NS(device=NS(floor=True), dims=NS(H=1.0), floor=None,
                   mesh=NS(mesh=NS(geometry=NS(dim=dim))))
 
     scene = coarse()
@@ -325,3 +348,74 @@ def test_contact_quadrature_degree_auto_and_given():
     given = apply_overrides(scene, {"wall.contact_quadrature_degree": 7})
     assert contact_of(given, domain(2)).quadrature_degree == 7
     assert contact_of(given, domain(3)).quadrature_degree == 7
+
+
+ROUNDED = {"geometry.cross_section": "rounded"}
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"geometry.cross_section": "round"},
+     "'geometry.cross_section' = 'round' must be one of 'rectangular', 'rounded'"),
+    ({**ROUNDED, "fluid.inlet_pressure": 0.0},
+     "'geometry.cross_section' = 'rounded' needs a pressure-controlled inlet"),
+    ({**ROUNDED, "geometry.edge_depth": 0.031},
+     "'geometry.edge_depth' = 0.031 must exceed the contact's touching distance 0.0315"),
+    ({"geometry.edge_depth": 0.1},
+     "'geometry.edge_depth' = 0.1 is only read with geometry.cross_section = 'rounded'"),
+])
+def test_bad_rounded_channel_keys_are_refused(overrides, words):
+    from fsi.devices import device_for
+    from fsi.scene import apply_overrides, load
+    from conftest import ROOT
+
+    with pytest.raises(SceneError) as err:
+        scene = apply_overrides(load(ROOT / "demos" / "valve_3d.toml"), overrides)
+        device_for(scene).accept(scene)
+    assert words in str(err.value) and "\n" not in str(err.value)
+
+
+def test_rounded_cross_section_is_for_channel_3d_only():
+    with pytest.raises(SceneError, match="'geometry.cross_section' = 'rounded' is not used by "
+                                         "the channel device"):
+        from fsi.devices import device_for
+
+        scene = coarse(**ROUNDED)
+        device_for(scene).accept(scene)
+
+
+def test_contact_over_a_rounded_floor_seals_and_balances_the_load(comm):
+    """The rounded valve's membrane (demos/valve_3d_rounded.toml) pushed without flow onto the
+    parabolic floor: the patch spreads to the clamped strip, so that a line across the width
+    is shut (closed, where the rectangular duct's stays open), the gap is held, and the
+    floor's vertical force (its pressure along the floor's normal) and the clamps' reactions
+    balance pe L W."""
+    from conftest import ROOT
+    from fsi.discretisation import walls
+    from fsi.report.observables import observables
+    from fsi.scene import apply_overrides, load
+
+    scene = apply_overrides(load(ROOT / "demos" / "valve_3d_rounded.toml"), {
+        "fluid.inlet_pressure": 0.0, "fluid.inlet_velocity": 0.0,
+        "load.external_pressure": 60e3, "sweep.values": [20e3, 60e3], "mesh.plane_cells": 1})
+    solver = build(scene, comm)
+    reports, rows = [], []
+    solve_scene(solver, lambda v, r, its: (reports.append(r),
+                                           rows.append(observables(solver.disc))))
+    assert all(r.converged for r in reports)
+    disc, obs = solver.disc, rows[-1]
+    assert rows[0]["closed"] == 0.0 and obs["closed"] == 1.0
+    assert 0.0 < rows[0]["contact_width"] < obs["contact_width"] < 1.0
+    gap = 0.03 * H
+    assert obs["min_gap"] >= 0.99 * gap
+    u = ufl.split(disc.state)[disc.parts["displacement"]]
+    u_s, dA, _ = walls.underside(disc.mesh, u, disc.contact)
+    pressure, normal = walls.contact_terms(u_s, disc.coefficients, disc.contact, disc.mesh.mesh)
+    assert disc.contact.floor is not None
+    vertical = comm.allreduce(fem.assemble_scalar(fem.form(pressure * normal[2] * dA)))
+    vertical *= 2.0 * disc.scales.stress * disc.scales.length**2  # both halves, in N
+    assert vertical < 0.999 * obs["contact_force"]  # the floor's slope tilts the push
+    # The discrete equilibrium: balanced to round-off (measured 6e-14), far inside the 0.5 %
+    # target.
+    load_total = 60e3 * L * 3e-3
+    assert abs(vertical + _clamp_reaction(disc) - load_total) <= 1e-8 * load_total
+

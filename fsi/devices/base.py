@@ -13,7 +13,7 @@ from fsi.fem.conditions import boundary_condition, mirror_conditions
 from fsi.fem.inflow import inlet_conditions
 from fsi.scene import Geometry, Mesh, Scene, SceneError, Wall
 from fsi.scene.physics import Physics, Scales, choose_physics, choose_scales
-from geometry import ChannelDims, Marker, MeshResult
+from geometry import ChannelDims, Marker, MeshResult, RoundedFloor
 
 # Wall models with a meshed, deformable solid (or none); 'membrane' and 'beam' are walls of
 # no thickness on the fluid's boundary, which only the 2D channel has.
@@ -39,6 +39,7 @@ class Domain:
     probes: dict = field(default_factory=dict)  # name -> reference point (scaled) reported
     half_width: bool = False  # only y >= 0 of a mirror-symmetric 3D duct is meshed
     duct: float = 1.0  # rigid-duct pressure gradient over plane Poiseuille flow's, 1/c(W/H)
+    floor: Optional[RoundedFloor] = None  # a rounded duct's floor (scaled); None: z = 0
 
     @property
     def profile(self) -> bool:

@@ -8,13 +8,14 @@ import logging
 
 from mpi4py import MPI
 
+from forms.contact import CONTACT_RAMP
 from fsi.devices.base import Device, Domain, cell_type, membrane_sections, size_factor
 from fsi.devices.channel import ROLES, channel_dims
 from fsi.devices.sizes import TETS_PER_PRISM, Cells, graded, lengths_in, triangles
-from fsi.scene import Scene
+from fsi.scene import Scene, SceneError
 from fsi.scene.physics import Scales
 from fsi.theory.rigid_channel import mortensen_factor
-from geometry import Marker, build_channel_3d, build_channel_3d_hex
+from geometry import Marker, RoundedFloor, build_channel_3d, build_channel_3d_hex
 from geometry.meshing import graded_fractions, subdivided
 from geometry.shallow3d import cross_fractions, side_fractions
 
@@ -49,6 +50,36 @@ def _hex_fractions(scene: Scene, dims, W: float) -> tuple[list[list[float]], lis
     return along, cross_fractions(W, h, edge, m.half_width)
 
 
+def rounded_floor(scene: Scene, scales: Scales) -> RoundedFloor | None:
+    """The scaled floor of a rounded duct, None for a rectangular one."""
+    g = scene.geometry
+    if g.cross_section != "rounded":
+        return None
+    H = g.H / scales.length
+    return RoundedFloor(H=H, W=g.W / scales.length, edge=g.edge_depth * H)
+
+
+def _check(scene: Scene) -> None:
+    g, w = scene.geometry, scene.wall
+    if g.cross_section != "rounded":
+        if g.edge_depth != type(g)().edge_depth:
+            raise SceneError(f"scene key 'geometry.edge_depth' = {g.edge_depth!r} is only read "
+                             "with geometry.cross_section = 'rounded'; remove it")
+        return
+    # A fully developed inflow and the rigid ends left out are a rectangular duct's.
+    if scene.has_flow and not scene.pressure_controlled:
+        raise SceneError("scene key 'geometry.cross_section' = 'rounded' needs a "
+                         "pressure-controlled inlet (fluid.inlet_pressure > 0): the inflow "
+                         "profile of a rounded duct is not built")
+    # The clamped edge cannot move: were it within the touching distance, the floor would
+    # push on the wall at rest.
+    touching = w.contact_gap * (1.0 + CONTACT_RAMP / 2.0)
+    if w.contact_gap > 0 and g.edge_depth <= touching:
+        raise SceneError(f"scene key 'geometry.edge_depth' = {g.edge_depth!r} must exceed the "
+                         f"contact's touching distance {touching:g} (wall.contact_gap "
+                         f"{w.contact_gap:g} and its ramp): the clamped edge would touch at rest")
+
+
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     """mesh.plane_cells along the membrane's shorter side (twice that size at the channel's
     ends), mesh.fluid_cells layers across H, membrane_cells through t; hexahedra graded
@@ -57,6 +88,7 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     dims, up, down = channel_dims(scene, scales)
     h, fluid_layers, membrane_layers = _sizes(scene, scales)
     W = g.W / scales.length
+    floor = rounded_floor(scene, scales)
     if cell_type(scene, CELLS) == "hexahedron":
         along, cross = _hex_fractions(scene, dims, W)
         # Every cell split 2**refinement times: nested meshes.
@@ -64,17 +96,18 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
         cross = subdivided(cross, m.refinement)
         n = 2**m.refinement
         mesh = build_channel_3d_hex(dims, W, along, cross, m.fluid_cells * n,
-                                    m.membrane_cells * n, m.half_width, comm)
+                                    m.membrane_cells * n, m.half_width, comm, floor)
     else:
         if scene.wall.model != "rigid":
             log.warning("mesh.cell_type = 'tetrahedron': channel-3d's membrane is too stiff on "
                         "tetrahedra (the demo's bulge 13 %% low on 12k unknowns, 10 %% on 36k, "
                         "docs/channel_3d.md); the default hexahedra are within about 1 %%")
         mesh = build_channel_3d(dims, W, h, 2 * h, fluid_layers, membrane_layers,
-                                m.half_width, comm)
+                                m.half_width, comm, floor)
     # Rigid duct flow needs 1/c(W/H) times plane Poiseuille flow's pressure gradient.
     return Domain(DEVICE, dims, mesh, removed_upstream=up, removed_downstream=down,
-                  half_width=m.half_width, duct=1.0 / mortensen_factor(g.W / g.H))
+                  half_width=m.half_width, duct=1.0 / mortensen_factor(g.W / g.H),
+                  floor=floor)
 
 
 def cells(scene: Scene) -> Cells:
@@ -108,11 +141,12 @@ DEVICE = Device(
     summary="the channel device in 3D: a duct H x W, the membrane L x W x t over its middle "
             "section, clamped on its four sides",
     build=build,
-    geometry_keys=("H", "L", "t", "W", "Lu", "Ld"),
+    geometry_keys=("H", "L", "t", "W", "Lu", "Ld", "cross_section", "edge_depth"),
     mesh_keys=("fluid_cells", "plane_cells", "half_width", "truncate", "rigid_length",
                "cell_type", "edge_factor"),
     roles=ROLES + (Marker.SYMMETRY,),
     cells=cells,
+    check=_check,
     pressure_inlet=True,
     floor=True,
     # Tetrahedra: not measured on a refinement series of this device; first order, the

@@ -11,8 +11,9 @@ from dolfinx import fem
 from petsc4py import PETSc
 
 from forms import contact as forms_contact
+from forms.contact import CONTACT_RAMP
 from forms import loads, solid
-from geometry import Marker
+from geometry import Marker, RoundedFloor
 from fsi.scene.physics import wall_has_pressure
 
 
@@ -47,11 +48,6 @@ def split_state(state, test, scene, extra: int = 0):
     return fields, tests
 
 
-# The contact ramp's width as a fraction of the gap: the penalty's slope grows from 0 to the
-# full stiffness over it, so that Newton's tangent is continuous at the onset.
-CONTACT_RAMP = 0.1
-
-
 # The contact's quadrature degree in 3D: measured on channel-3d's hexahedra (docs/valve.md),
 # degree 4 lets a patch's nodes through to 0.71 of the gap at 40 kPa, 8 to 0.90; 12 holds
 # them at 0.96-1.005 of it from 25 to 40 kPa (higher degrees: a ragged contact width).
@@ -60,11 +56,13 @@ CONTACT_DEGREE_3D = 12
 
 @dataclass(frozen=True)
 class Contact:
-    """The floor the wall may touch (the plane last coordinate = 0), in scaled units."""
+    """The floor the wall may touch (the plane last coordinate = 0, or a rounded duct's
+    floor), in scaled units."""
 
     gap: float  # the distance held (scaled)
     stiffness: float  # the penalty, in units of G / gap
     quadrature_degree: int
+    floor: Optional[RoundedFloor] = None
 
     @property
     def touching(self) -> float:
@@ -81,18 +79,29 @@ def contact_of(scene, domain) -> Optional[Contact]:
         CONTACT_DEGREE_3D if domain.mesh.mesh.geometry.dim == 3
         else scene.solver.quadrature_degree)
     return Contact(gap=scene.wall.contact_gap * domain.dims.H,
-                   stiffness=scene.wall.contact_stiffness, quadrature_degree=degree)
+                   stiffness=scene.wall.contact_stiffness, quadrature_degree=degree,
+                   floor=domain.floor)
 
 
 def contact_terms(u, c, contact: Contact, msh):
     """(pressure, normal) of the floor on the wall's underside as UFL expressions of the
-    displacement u (restricted to a side on interior facets)."""
+    displacement u (restricted to a side on interior facets). Over a rounded floor the
+    distance is the vertical one, to the floor below the deformed point, and the floor
+    pushes along its own normal there (the distance is within cos(slope) >= 0.96 of the
+    normal one on the demo's duct, W/H = 15)."""
     d = msh.geometry.dim
-    distance = ufl.SpatialCoordinate(msh)[d - 1] + u[d - 1]
+    x = ufl.SpatialCoordinate(msh)
+    distance = x[d - 1] + u[d - 1]
+    normal = ufl.as_vector([0.0] * (d - 1) + [1.0])
+    if contact.floor is not None:
+        y = x[1] + u[1]
+        distance = distance - contact.floor.height(y)
+        slope = contact.floor.slope(y)
+        normal = ufl.as_vector([0.0, -slope, 1.0]) / ufl.sqrt(1.0 + slope * slope)
     k = fem.Constant(msh, PETSc.ScalarType(contact.stiffness / contact.gap))
     pressure = forms_contact.contact_pressure(distance, contact.gap, k * c.G,
                                               CONTACT_RAMP * contact.gap)
-    return pressure, ufl.as_vector([0.0] * (d - 1) + [1.0])
+    return pressure, normal
 
 
 def underside(result, u, contact: Contact):

@@ -41,7 +41,9 @@ def _device(scene: Scene):
 
 def applies(scene: Scene) -> bool:
     device = _device(scene)
-    return device is not None and device.sections is not None and scene.has_flow
+    # Its ducts are rectangular.
+    return (device is not None and device.sections is not None and scene.has_flow
+            and scene.geometry.cross_section == "rectangular")
 
 
 def segments(scene: Scene, wall: str = "auto", side_walls: bool = True) -> tuple[list, str]:

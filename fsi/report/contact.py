@@ -50,9 +50,11 @@ def contact_length(disc: Discretisation, X, d) -> float:
 
 def contact_observables(disc: Discretisation, X, d) -> dict:
     """From the membrane profile (X, d): contact_length (2D) or contact_area (3D, both
-    halves of a half-width mesh) and contact_width (3D: the fraction of the width shut), the
-    floor's total force on the wall contact_force (N/m in 2D, N in 3D) and closed (1 or 0: a
-    row of numbers); {} without contact."""
+    halves of a half-width mesh) and contact_width (3D: the largest fraction of a line
+    across the width that touches, on contact_patch's grid, so resolved to
+    1/(lines.POINTS - 1)), the floor's total force on the wall contact_force (N/m in 2D, N in
+    3D) and closed (1 or 0: a row of numbers; 3D: a line across the width all `shut`); {}
+    without contact."""
     contact = disc.contact
     if contact is None:
         return {}
@@ -75,17 +77,20 @@ def contact_observables(disc: Discretisation, X, d) -> dict:
         out["contact_area"] = area * s.length**2 * mirror
         # Closing a duct takes a patch across its whole width: a rectangular duct's membrane,
         # held at the side walls, never seals the corners beside them.
-        out["contact_width"] = contact_width(disc)
-        out["closed"] = float(out["contact_width"] >= 1.0)
+        _, _, gap, touching = contact_patch(disc)
+        out["contact_width"] = float(touching.mean(axis=1).max())
+        out["closed"] = float(shut(disc, gap, touching).all(axis=1).any())
     return out
 
 
-def contact_width(disc: Discretisation) -> float:
-    """3D: the largest fraction of the duct's width along which the wall's underside touches
-    (is closer to the floor than the contact's `touching` distance), over the STATIONS lines
-    across the width of `contact_patch`; lines.POINTS points a line, so it is resolved to
-    1/(POINTS - 1). 1: the duct is shut there."""
-    return float(contact_patch(disc)[3].mean(axis=1).max())
+def shut(disc: Discretisation, gap: np.ndarray, touching: np.ndarray) -> np.ndarray:
+    """Where contact_patch's points count as shut: touching; over a rounded floor also no
+    deeper than the depth left at the side walls (gap in m), which the clamped edge keeps
+    whatever the pressure — that duct is as closed as it can be where the rest touches."""
+    floor = disc.domain.floor
+    if floor is None:
+        return touching
+    return touching | (gap <= floor.edge * disc.scales.length * (1.0 + 1e-9))
 
 
 # Lines across the width along the membrane, on which contact_patch samples the gap.
@@ -105,6 +110,8 @@ def contact_patch(disc: Discretisation) -> tuple[np.ndarray, ...]:
                      for x in xs])
     u = lines.sample(disc, "displacement", pts).reshape(STATIONS, len(y), -1)
     gap = d.H + u[:, :, 2]  # scaled
+    if disc.domain.floor is not None:  # below the deformed point
+        gap = gap - disc.domain.floor.height(y[None, :] + u[:, :, 1])
     return xs * s, y * s, gap * s, gap <= disc.contact.touching
 
 
@@ -117,19 +124,32 @@ def patch_csv(disc: Discretisation) -> str:
     return "\n".join(rows) + "\n"
 
 
-def closing_pressure(rows: list[dict], parameter: str, touching: float) -> float | None:
+def lubrication_leakage(x, y, gap, viscosity: float, pressure_drop: float,
+                        mirror: float = 1.0) -> float:
+    """The flow (m^3/s) that `pressure_drop` (Pa) drives through the gap field gap[i, j] (m)
+    at x[i] along the flow and y[j] across it, as lubrication flow: every line along the flow
+    a channel of conductance 1 / int 12 eta / gap^3 dx, the lines side by side (trapezoids
+    both ways; mirror 2 for a half width). The closed valve's leakage where the gap is thin."""
+    resistance = np.trapezoid(12.0 * viscosity / np.asarray(gap) ** 3, x, axis=0)
+    return float(mirror * pressure_drop * np.trapezoid(1.0 / resistance, y))
+
+
+def closing_pressure(rows: list[dict], parameter: str, touching: float,
+                     ceiling: float = np.inf) -> float | None:
     """The external pressure at which the wall first touches in a sweep of it: where min_gap
     reaches `touching` (m), by inverse interpolation of the rows before contact (quadratic
     through the last three, linear through the last two and the first row with contact when
     fewer), kept between the last row without contact and the first with. None if no row
-    touches, or the first already does."""
+    touches, or the first already does. A min_gap at `ceiling` or above is not the moving
+    wall's (a rounded duct's clamped edge, at its edge depth whatever the pressure), so such
+    rows take no part in the quadratic."""
     if parameter != "load.external_pressure":
         return None
     first = next((k for k, row in enumerate(rows) if row.get("contact_force")), None)
     if not first:
         return None
     lo, hi = rows[first - 1]["value"], rows[first]["value"]
-    free = rows[max(first - 3, 0):first]
+    free = [r for r in rows[max(first - 3, 0):first] if r["min_gap"] < ceiling]
     if len(free) < 3:
         free = rows[first - 1:first + 1]
     gaps = np.array([r["min_gap"] for r in free])

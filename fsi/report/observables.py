@@ -79,6 +79,16 @@ def max_nodal_deflection(disc: Discretisation) -> float:
     return disc.mesh.mesh.comm.allreduce(local, op=MPI.MAX) * disc.scales.length
 
 
+def min_nodal_gap(disc: Discretisation) -> float:
+    """Over a rounded floor: the least vertical distance (m) from a P2 node of the underside
+    to the floor below its deformed position, on every rank."""
+    X, d = _underside(disc)
+    uy = disc.state.x.array[_underside_dofs(disc, 1)[1]]
+    gap = disc.domain.dims.H - d - disc.domain.floor.height(X[:, 1] + uy)
+    local = float(gap.min()) if len(gap) else np.inf
+    return disc.mesh.mesh.comm.allreduce(local, op=MPI.MIN) * disc.scales.length
+
+
 def max_outward_deflection(disc: Discretisation) -> float:
     """The largest deflection out of the channel (m, >= 0) at any P2 node of the underside:
     how far the flow's own pressure bulges the membrane out, on every rank."""
@@ -180,6 +190,9 @@ def observables(disc: Discretisation) -> dict:
             dmax = max_deflection(X, d)
         out["max_deflection"] = dmax + 0.0  # (a membrane bulging out reports 0, not -0)
         out["min_gap"] = disc.domain.dims.H * disc.scales.length - dmax
+        if disc.domain.floor is not None and disc.parts.get("displacement") is not None:
+            # The floor is lowest on the centreline, where dmax's peak between nodes is.
+            out["min_gap"] = min(out["min_gap"], min_nodal_gap(disc))
         out["max_outward_deflection"] = max_outward_deflection(disc)
     if "mesh_map" not in disc.compiled:
         disc.compiled["mesh_map"] = disc.mesh_map_fn()

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from fsi.scene.fields import (contact_fraction, non_negative, one_of, param, poisson, positive,
-                              section)
+from fsi.scene.fields import (contact_fraction, fraction, non_negative, one_of, param, poisson,
+                              positive, section)
 
 
 @section
@@ -40,6 +40,17 @@ class Geometry:
     )
     side: float = param(1e-3, "m", "shallow-channel device with walls = 'block': side-wall "
                         "thickness", positive)
+    cross_section: str = param(
+        "rectangular", "-", "channel-3d device: the duct's cross-section, 'rectangular' or "
+        "'rounded' (a parabolic floor rising from the centreline to geometry.edge_depth below "
+        "the roof at the side walls, as a reflowed-resist valve channel; pressure-controlled "
+        "inlet only)", one_of("rectangular", "rounded"),
+    )
+    edge_depth: float = param(
+        0.05, "-", "channel-3d device with cross_section = 'rounded': the depth left beside "
+        "the side walls, as a fraction of H (a cell must have a height there; more than the "
+        "contact's touching distance, so that the clamped edge starts free)", fraction,
+    )
 
 
 @section
