@@ -27,6 +27,7 @@ SMOKE = {"mesh.plane_cells": 1, "sweep.values": [0.0, 20e3]}
 # The rounded duct touches below 10 kPa, and its contact onset takes a minute on one core.
 ROUNDED_SMOKE = {"mesh.plane_cells": 1, "sweep.values": [0.0, 5e3]}
 FIGURE = "valve_3d_contact.png"
+ROUNDED_FIGURE = "valve_3d_rounded_contact.png"
 
 
 def main(argv=None) -> int:
@@ -56,12 +57,14 @@ def main(argv=None) -> int:
           f"solve {s['solve_time_s']:.1f} s")
     from fsi.report.plots import plot_contact_patches
 
-    picture = plot_contact_patches(out / "demo")
+    pictures = {FIGURE: plot_contact_patches(out / "demo")}
 
     s, wall = fsi_run(out / "rounded", ROUNDED_SMOKE if args.smoke else {}, demo=ROUNDED)
     report["rounded"] = rounded_curve(s, wall, out / "rounded")
+    pictures[ROUNDED_FIGURE] = plot_contact_patches(out / "rounded")
     print(f"rounded: converged {s['converged']}, closing pressure {s.get('closing_pressure')}, "
           f"solve {s['solve_time_s']:.1f} s")
+    pictures = {name: path for name, path in pictures.items() if path is not None}
 
     conv = []
     for label, sets in MESHES[:1] if args.smoke else MESHES:
@@ -82,10 +85,9 @@ def main(argv=None) -> int:
                 None if row[key] is None or not finest else 100.0 * (row[key] / finest - 1))
     report["meshes"] = conv
     out.mkdir(parents=True, exist_ok=True)
-    publish(report, block(report, picture is not None), out / "valve_3d.json", args.docs,
-            "valve3d")
-    if args.docs and picture is not None:  # beside the docs file: docs/valve/
-        target = args.docs.parent / args.docs.stem / FIGURE
+    publish(report, block(report, set(pictures)), out / "valve_3d.json", args.docs, "valve3d")
+    for name, picture in pictures.items() if args.docs else ():  # beside the docs: docs/valve/
+        target = args.docs.parent / args.docs.stem / name
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_bytes(picture.read_bytes())
     return 0
@@ -129,14 +131,14 @@ def rounded_curve(s: dict, wall: float, folder: Path) -> dict:
             "newton_iterations": s["newton_iterations"], "curve": curve}
 
 
-def block(report: dict, picture: bool = False) -> str:
-    """The docs block: the demo's closing curve (and its contact patches' picture), then the
-    mesh rows."""
+def block(report: dict, pictures: set = frozenset()) -> str:
+    """The docs block: the demo's closing curve (and its contact patches' picture), the
+    rounded duct's (and its picture), then the mesh rows."""
     from fsi.report.scripts import cell, markdown_table as table
 
     demo = report["demo"]
     shown = ["", "The demo's contact patches (`fsi plot`; red: where the wall touches):", "",
-             f"![the 3D valve's contact patches](valve/{FIGURE})"] if picture else []
+             f"![the 3D valve's contact patches](valve/{FIGURE})"] if FIGURE in pictures else []
     return "\n".join([
         "", f"Demo (`demos/valve_3d.toml`, {demo['dofs']} dofs): converged "
         f"{cell(demo['converged'])}, closing pressure {cell(demo['closing_pressure_Pa'])} Pa, "
@@ -151,6 +153,9 @@ def block(report: dict, picture: bool = False) -> str:
                               ("contact_force_N", "contact force (N)")]),
         *shown,
         *rounded_block(report["rounded"]),
+        *(["", "The rounded duct's contact patches:", "",
+            f"![the rounded valve's contact patches](valve/{ROUNDED_FIGURE})"]
+          if ROUNDED_FIGURE in pictures else []),
         "", "Against the mesh (each swept 0 ... 30 kPa; the last value's flow and contact):", "",
         table(report["meshes"],
               [("mesh", "mesh"), ("dofs", "dofs"), ("converged", "converged"),

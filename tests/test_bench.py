@@ -167,6 +167,8 @@ def test_valve_3d_smoke(tmp_path):
         0.0, 5e3]
     assert not any(r["closed"] for r in rounded) and rounded[1]["lubrication_m3_s"] is None
     assert 0.0 < rounded[1]["open_fraction"] < 1.0 and "Rounded duct" in text
+    assert "](valve/valve_3d_rounded_contact.png)" in text
+    assert (tmp_path / "valve" / "valve_3d_rounded_contact.png").stat().st_size > 10_000
     assert (tmp_path / "valve" / "valve_3d_contact.png").stat().st_size > 10_000
 
 
