@@ -375,10 +375,10 @@ def test_bad_rounded_channel_keys_are_refused(overrides, words):
 
 
 def test_rounded_cross_section_is_for_channel_3d_only():
+    from fsi.devices import device_for
+
     with pytest.raises(SceneError, match="'geometry.cross_section' = 'rounded' is not used by "
                                          "the channel device"):
-        from fsi.devices import device_for
-
         scene = coarse(**ROUNDED)
         device_for(scene).accept(scene)
 
