@@ -148,10 +148,10 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         """A valve's sweep in the control pressure: where it closed."""
         if disc.contact is None or not sw.parameter:
             return {}
+        if disc.domain.floor is not None:
+            return {"closing_pressure": closing_pressure(rows, sw.parameter, 0.0, "closure")}
         touch = disc.contact.touching * disc.scales.length
-        floor = disc.domain.floor
-        ceiling = floor.edge * disc.scales.length if floor is not None else float("inf")
-        return {"closing_pressure": closing_pressure(rows, sw.parameter, touch, ceiling)}
+        return {"closing_pressure": closing_pressure(rows, sw.parameter, touch)}
 
     def on_value(value, report, iterations):
         t0 = time.perf_counter()

@@ -125,13 +125,12 @@ def test_closing_pressure_is_the_onset_interpolated():
     assert closing_pressure(two, "load.external_pressure", 2.0) == pytest.approx(17.5)
     assert closing_pressure(two, "fluid.viscosity", 2.0) is None
     assert closing_pressure(two[1:], "load.external_pressure", 2.0) is None
-    # A ceiling (a rounded duct's edge depth) keeps rows whose min_gap is the clamped edge's
-    # out of the quadratic: the rows below it, with the first in contact, are linear.
-    edge = [{"value": v, "min_gap": g, "contact_force": f}
-            for v, g, f in ((0.0, 5.0, 0.0), (10.0, 4.0, 0.0), (15.0, 3.0, 0.0), (20.0, 1.0, 1.0))]
-    assert closing_pressure(edge, "load.external_pressure", 2.0, ceiling=5.0) == \
-        pytest.approx(17.5)
-    assert closing_pressure(edge, "load.external_pressure", 2.0) == pytest.approx(15.0)
+    # Another key and target (a rounded duct's closure, to 0): the same interpolation.
+    closure = [{"value": pe(g), "closure": (g - 2.0) / 7.0, "contact_force": 0.0}
+               for g in (9.0, 6.0, 4.0)] + [{"value": 950.0, "closure": -0.1,
+                                              "contact_force": 1.0}]
+    assert closing_pressure(closure, "load.external_pressure", 0.0, "closure") == \
+        pytest.approx(pe(2.0))
 
 
 def test_lubrication_leakage_of_a_uniform_and_a_graded_gap():
@@ -396,15 +395,21 @@ def test_contact_over_a_rounded_floor_seals_and_balances_the_load(comm):
 
     scene = apply_overrides(load(ROOT / "demos" / "valve_3d_rounded.toml"), {
         "fluid.inlet_pressure": 0.0, "fluid.inlet_velocity": 0.0,
-        "load.external_pressure": 60e3, "sweep.values": [20e3, 60e3], "mesh.plane_cells": 1})
+        "load.external_pressure": 60e3, "sweep.values": [0.0, 20e3, 60e3],
+        "mesh.plane_cells": 1})
     solver = build(scene, comm)
     reports, rows = [], []
     solve_scene(solver, lambda v, r, its: (reports.append(r),
                                            rows.append(observables(solver.disc))))
     assert all(r.converged for r in reports)
-    disc, obs = solver.disc, rows[-1]
-    assert rows[0]["closed"] == 0.0 and obs["closed"] == 1.0
-    assert 0.0 < rows[0]["contact_width"] < obs["contact_width"] < 1.0
+    disc, (rest, touching, obs) = solver.disc, rows
+    # At rest: the gap is the clamped edge's, every point's closure 1; once touching, about
+    # 0 (nodal: the patch's nodes sit within the penalty's yield of the touching distance).
+    assert rest["min_gap"] == pytest.approx(0.05 * H, rel=1e-9)
+    assert rest["closure"] == pytest.approx(1.0, abs=1e-9) and rest["contact_force"] == 0.0
+    assert abs(touching["closure"]) < 0.01 and touching["contact_force"] > 0.0
+    assert touching["closed"] == 0.0 and obs["closed"] == 1.0
+    assert 0.0 < touching["contact_width"] < obs["contact_width"] < 1.0
     gap = 0.03 * H
     assert obs["min_gap"] >= 0.99 * gap
     u = ufl.split(disc.state)[disc.parts["displacement"]]
@@ -414,8 +419,8 @@ def test_contact_over_a_rounded_floor_seals_and_balances_the_load(comm):
     vertical = comm.allreduce(fem.assemble_scalar(fem.form(pressure * normal[2] * dA)))
     vertical *= 2.0 * disc.scales.stress * disc.scales.length**2  # both halves, in N
     assert vertical < 0.999 * obs["contact_force"]  # the floor's slope tilts the push
-    # The discrete equilibrium: balanced to round-off (measured 6e-14), far inside the 0.5 %
-    # target.
+    # The discrete equilibrium, held to Newton's tolerance (measured 1.3e-5 on this sweep,
+    # 6e-14 on 20 and 60 kPa alone), well inside the 0.5 % target.
     load_total = 60e3 * L * 3e-3
-    assert abs(vertical + _clamp_reaction(disc) - load_total) <= 1e-8 * load_total
+    assert abs(vertical + _clamp_reaction(disc) - load_total) <= 1e-4 * load_total
 

@@ -135,24 +135,23 @@ def lubrication_leakage(x, y, gap, viscosity: float, pressure_drop: float,
 
 
 def closing_pressure(rows: list[dict], parameter: str, touching: float,
-                     ceiling: float = np.inf) -> float | None:
-    """The external pressure at which the wall first touches in a sweep of it: where min_gap
-    reaches `touching` (m), by inverse interpolation of the rows before contact (quadratic
-    through the last three, linear through the last two and the first row with contact when
-    fewer), kept between the last row without contact and the first with. None if no row
-    touches, or the first already does. A min_gap at `ceiling` or above is not the moving
-    wall's (a rounded duct's clamped edge, at its edge depth whatever the pressure), so such
-    rows take no part in the quadratic."""
+                     key: str = "min_gap") -> float | None:
+    """The external pressure at which the wall first touches in a sweep of it: where the
+    rows' `key` (min_gap, m) reaches `touching`, by inverse interpolation of the rows before
+    contact (quadratic through the last three, linear through the last two and the first row
+    with contact when fewer), kept between the last row without contact and the first with.
+    None if no row touches, or the first already does. (A rounded duct passes its `closure`
+    and 0: its min_gap is the clamped edge's until just before the wall touches.)"""
     if parameter != "load.external_pressure":
         return None
     first = next((k for k, row in enumerate(rows) if row.get("contact_force")), None)
     if not first:
         return None
     lo, hi = rows[first - 1]["value"], rows[first]["value"]
-    free = [r for r in rows[max(first - 3, 0):first] if r["min_gap"] < ceiling]
+    free = rows[max(first - 3, 0):first]
     if len(free) < 3:
         free = rows[first - 1:first + 1]
-    gaps = np.array([r["min_gap"] for r in free])
+    gaps = np.array([r[key] for r in free])
     values = np.array([r["value"] for r in free])
     if len(set(gaps)) < len(gaps):
         return float(hi)

@@ -79,14 +79,21 @@ def max_nodal_deflection(disc: Discretisation) -> float:
     return disc.mesh.mesh.comm.allreduce(local, op=MPI.MAX) * disc.scales.length
 
 
-def min_nodal_gap(disc: Discretisation) -> float:
+def rounded_gaps(disc: Discretisation) -> tuple[float, float]:
     """Over a rounded floor: the least vertical distance (m) from a P2 node of the underside
-    to the floor below its deformed position, on every rank."""
+    to the floor below its deformed position, and the least closure fraction (gap -
+    touching) / (gap at rest - touching) — 1 at rest everywhere, the clamped edge included,
+    0 where the wall reaches the touching distance — on every rank."""
     X, d = _underside(disc)
     uy = disc.state.x.array[_underside_dofs(disc, 1)[1]]
-    gap = disc.domain.dims.H - d - disc.domain.floor.height(X[:, 1] + uy)
-    local = float(gap.min()) if len(gap) else np.inf
-    return disc.mesh.mesh.comm.allreduce(local, op=MPI.MIN) * disc.scales.length
+    H, floor = disc.domain.dims.H, disc.domain.floor
+    gap = H - d - floor.height(X[:, 1] + uy)
+    touching = disc.contact.touching if disc.contact is not None else 0.0
+    closure = (gap - touching) / (H - floor.height(X[:, 1]) - touching)
+    comm = disc.mesh.mesh.comm
+    least = [comm.allreduce(float(v.min()) if len(v) else np.inf, op=MPI.MIN)
+             for v in (gap, closure)]
+    return least[0] * disc.scales.length, least[1]
 
 
 def max_outward_deflection(disc: Discretisation) -> float:
@@ -192,7 +199,8 @@ def observables(disc: Discretisation) -> dict:
         out["min_gap"] = disc.domain.dims.H * disc.scales.length - dmax
         if disc.domain.floor is not None and disc.parts.get("displacement") is not None:
             # The floor is lowest on the centreline, where dmax's peak between nodes is.
-            out["min_gap"] = min(out["min_gap"], min_nodal_gap(disc))
+            gap, out["closure"] = rounded_gaps(disc)
+            out["min_gap"] = min(out["min_gap"], gap)
         out["max_outward_deflection"] = max_outward_deflection(disc)
     if "mesh_map" not in disc.compiled:
         disc.compiled["mesh_map"] = disc.mesh_map_fn()
