@@ -102,11 +102,13 @@ def rounded_curve(s: dict, wall: float, folder: Path) -> dict:
 
     from fsi.report.contact import lubrication_leakage
     from fsi.scene import load
+    from geometry import RoundedFloor
 
     scene = load(ROUNDED)
     g, eta = scene.geometry, scene.fluid.viscosity
+    floor = RoundedFloor(H=g.H, W=g.W, edge=g.edge_depth * g.H)  # in metres
     y = np.linspace(-g.W / 2, g.W / 2, 2001)
-    depth = g.H - (g.H - g.edge_depth * g.H) * (2 * y / g.W) ** 2
+    depth = g.H - floor.height(y)
     ducts = 12 * eta * (g.Lu + g.Ld) / np.trapezoid(depth**3, y)
     curve = []
     for k, r in enumerate(s["sweep"]):
