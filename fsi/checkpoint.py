@@ -65,7 +65,7 @@ def save(out_dir: Path, disc, clock: Clock, rows: list[dict]) -> None:
         np.savez(new / "levels.npz", **{k: np.concatenate(v) for k, v in gathered.items()})
         (new / "clock.json").write_text(json.dumps({
             "time": clock.time, "last_step": clock.last_step, "steps": clock.steps,
-            "older_step": clock.older_step, "rows": rows}))
+            "older_step": clock.older_step, "next_step": clock.next_step, "rows": rows}))
         if final.exists():
             shutil.rmtree(old, ignore_errors=True)
             final.rename(old)
@@ -115,5 +115,5 @@ def load(out_dir: Path, disc) -> tuple[Clock, list[dict]]:
         carrier.x.scatter_forward()
         older = carrier.x.array.copy()
     clock = Clock(time=info["time"], last_step=info["last_step"], steps=info["steps"],
-                  older=older, older_step=info["older_step"])
+                  older=older, older_step=info["older_step"], next_step=info.get("next_step"))
     return clock, info["rows"]

@@ -174,9 +174,18 @@ def _finish(series, results: Results, comm, disc) -> None:
 
 def _check_resume(scene: Scene, out_dir: Path) -> None:
     check_resumable(scene, out_dir)
-    if checkpoint.where(out_dir) is None:
+    found = checkpoint.where(out_dir)
+    if found is None:
         raise SceneError(f"--resume '{out_dir}': no checkpoint there (time.checkpoint_every "
                          "= 0, or the run stopped before its first)")
+    saved = json.loads((found / "clock.json").read_text())["rows"][-1]["time"]
+    if scene.time.end < saved * (1 + 1e-12):
+        raise SceneError(f"scene key 'time.end' = {scene.time.end!r}: not after the "
+                         f"checkpoint in '{out_dir}' (t = {saved:.6g} s)")
     summary = out_dir / "summary.json"
-    if summary.exists() and json.loads(summary.read_text()).get("status") == "done":
-        raise SceneError(f"--resume '{out_dir}': the run there is complete")
+    if summary.exists():
+        last = json.loads(summary.read_text())
+        if last.get("status") == "done" and scene.time.end <= last["time_reached_s"] * (
+                1 + 1e-12):
+            raise SceneError(f"--resume '{out_dir}': the run there is complete (to extend it, "
+                             "give a later time.end)")

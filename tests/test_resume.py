@@ -58,9 +58,11 @@ def test_killed_sweep_resumes_to_the_same_results(shared_tmp):
     assert cli.main(["run", SCENE, "--resume", str(cut), *ARGS]) == 0
 
 
-def test_resume_refuses_another_scene(shared_tmp):
+def test_resume_refuses_another_scene(shared_tmp, capsys):
     out = shared_tmp / "one"
     assert cli.main(["run", SCENE, "--out", str(out), "--no-fields", *ARGS[:6], "--quiet"]) == 0
+    capsys.readouterr()
     code = cli.main(["run", SCENE, "--resume", str(out), "--set", "load.external_pressure=1",
                      *ARGS[:6], "--quiet"])
     assert code == 2
+    assert "scene key 'load.external_pressure' = 1.0 differs" in capsys.readouterr().err

@@ -207,6 +207,26 @@ def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
         run(s, out, write_fields=False, resume=True)
 
 
+def test_resume_extends_a_finished_run_and_refuses_other_changes(shared_tmp):
+    """A finished run resumed with a later time.end goes on as one run to that end would;
+    any key but time.end and the output cadences is refused, naming it, and so is an end
+    before the checkpoint."""
+    s = flag(**{"time.end": 0.04, "time.step": 0.01, "time.checkpoint_every": 2})
+    whole = run(s.with_value("time.end", 0.08), shared_tmp / "whole", write_fields=False)
+    out = shared_tmp / "short"
+    run(s, out, write_fields=False)
+    longer = s.with_value("time.end", 0.08).with_value("time.output_every", 3)
+    with pytest.raises(SceneError, match="'time.step' = 0.005 differs from the run there"):
+        run(longer.with_value("time.step", 0.005), out, write_fields=False, resume=True)
+    with pytest.raises(SceneError, match="'time.end' = 0.03: not after the checkpoint"):
+        run(s.with_value("time.end", 0.03), out, write_fields=False, resume=True)
+    extended = run(longer, out, write_fields=False, resume=True)
+    assert extended["steps"] == whole["steps"] == 8 and extended["time_reached_s"] == 0.08
+    for key in ("displacement_A_x", "displacement_A_y"):
+        assert extended[key] == pytest.approx(whole[key], rel=1e-10, abs=1e-16)
+    assert len((out / "timeseries.csv").read_text().splitlines()) == 10  # header, t = 0, 8
+
+
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
 def test_resume_on_another_number_of_ranks(shared_tmp, monkeypatch):
     """The checkpoint is keyed by node, not by partition: killed on one rank, resumed on two."""

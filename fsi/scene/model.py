@@ -270,12 +270,26 @@ def load(path: str | Path, overrides: list[str] = ()) -> Scene:
     return modulus_from_indentation(scene, path.parent)
 
 
+# The keys a resumed transient run may change: how far it goes and what it writes, not the
+# states already computed (time.end later than where the run got extends it).
+RESUME_MAY_CHANGE = ("time.end", "time.output_every", "time.checkpoint_every")
+
+
 def check_resumable(scene: Scene, out_dir: Path) -> None:
-    """SceneError unless out_dir holds a run of this very scene (what --resume continues)."""
+    """SceneError unless out_dir holds a run of this very scene (what --resume continues);
+    a transient scene may differ in RESUME_MAY_CHANGE."""
     if not (Path(out_dir) / "scene.toml").exists():
         raise SceneError(f"--resume '{out_dir}': no run to resume there (no scene.toml)")
-    if load(Path(out_dir) / "scene.toml") != scene:
-        raise SceneError(f"--resume '{out_dir}': the scene differs from the one run there")
+    before = load(Path(out_dir) / "scene.toml")
+    may = RESUME_MAY_CHANGE if scene.transient and before.transient else ()
+    for section, fields in scene.to_dict().items():
+        for name, value in fields.items():
+            key, was = f"{section}.{name}", before.get(f"{section}.{name}")
+            if value != was and key not in may:
+                raise SceneError(f"--resume '{out_dir}': scene key '{key}' = {value!r} differs "
+                                 f"from the run there ({was!r})" + (
+                                     "; a transient run may change only "
+                                     + ", ".join(RESUME_MAY_CHANGE) if may else ""))
 
 
 def mesh_file_from(scene: Scene, base: Path) -> Scene:

@@ -53,6 +53,7 @@ class Clock:
     steps: int = 0
     older: np.ndarray | None = None  # the state two levels before the newest
     older_step: float | None = None  # the step from `older` to the previous level
+    next_step: float | None = None  # the step the next one starts from (scaled)
 
 
 def histories(scene) -> dict:
@@ -98,7 +99,8 @@ def _steps(solver, clock: Clock, on_step) -> Clock:
     scene, disc, problem = solver.scene, solver.disc, solver.problem
     tc, scales = scene.time, disc.scales
     end = tc.end / scales.time
-    step = clock.last_step if (tc.adaptive and clock.last_step) else tc.step / scales.time
+    # A resumed run goes on with the step the uninterrupted one would have taken.
+    step = clock.next_step or tc.step / scales.time
     bdf2 = tc.scheme == "bdf2"
     x = disc.state.x.array
     previous, before = disc.time.previous.x.array, disc.time.before.x.array
@@ -164,6 +166,7 @@ def _steps(solver, clock: Clock, on_step) -> Clock:
             # A halved step grows back to the scene's, doubling at most: BDF2 is zero-stable
             # only while a step is less than 1 + sqrt(2) times the one before.
             step = min(tc.step / scales.time, GROW * dt)
+        clock.next_step = step
         if on_step is not None:
             on_step(clock, report)
     return clock
