@@ -14,6 +14,7 @@ from pathlib import Path
 from mpi4py import MPI
 
 from fsi import checkpoint
+from fsi.accuracy.transient import describe, estimate
 from fsi.report.contact import summary_block as contact_summary
 from fsi.report.observables import displaced_volume, membrane_profile, observables
 from fsi.report.output import FieldSeries, Results, scene_toml
@@ -155,6 +156,11 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     if series is not None and not (every and clock.steps % every == 0):
         series.write(clock.time * T)  # the end state is always written
     final = summary("done")
+    results.write_json("summary.json", final)  # kept, should the estimate's runs fail
+    final["error_estimate"] = estimate(
+        scene, final, out_dir,
+        lambda s, folder: run_transient(s, folder, comm, write_fields=False))
+    log.info("%s", describe(final["error_estimate"]))
     results.write_json("summary.json", final)
     _finish(series, results, comm, disc)
     return final

@@ -133,6 +133,58 @@ def test_bdf2_converges_at_second_order_in_time(shared_tmp):
     assert bdf2_change < 0.25 * euler_change  # measured 0.12 at these steps
 
 
+def test_error_estimate_of_a_transient_run_in_time_and_mesh(shared_tmp):
+    """solver.error_estimate = 'on': the time step's part (the run again at twice the step)
+    estimates the step's true error of uy(A) (against a run at an eighth of the step,
+    extrapolated) to within 25 % (measured 1.06 times it); the mesh's part is the coarser
+    mesh's run; the estimate is their sum. 'auto' makes none, saying how to have it, and
+    with adaptive steps only the mesh's part is made."""
+    smooth = {"time.end": 0.1, "time.gravity": "smooth-ramp 0.1"}
+    est_run = run(flag(**smooth, **{"time.step": 0.005, "solver.error_estimate": "on"}),
+                  shared_tmp / "on", write_fields=False)
+    fine = [tip_at(flag(**smooth, **{"time.step": dt}), shared_tmp / f"ref{dt}")
+            for dt in (0.00125, 0.000625)]
+    reference = fine[1] + (fine[1] - fine[0]) / 3
+    uy = est_run["displacement_A_y"]
+    est = est_run["error_estimate"]
+    assert est["status"] == "done" and est["time"]["step_s"] == 0.01
+    true = abs(uy - reference) / abs(uy)
+    assert 0.8 < est["time"]["relative"]["displacement_A_y"] / true < 1.25
+    assert est["space"]["coarse_mesh"]["mesh.membrane_cells"] == 2
+    assert est["space"]["dofs"] < est_run["dofs"] and est["space"]["steps"] == 20
+    assert est["relative"]["displacement_A_y"] == pytest.approx(
+        est["time"]["relative"]["displacement_A_y"] + est["space"]["relative"][
+            "displacement_A_y"], rel=1e-12)
+    assert (shared_tmp / "on" / "error_estimate" / "step" / "timeseries.csv").exists()
+    auto = run(flag(**smooth, **{"time.step": 0.01}), shared_tmp / "auto", write_fields=False)
+    assert auto["error_estimate"]["status"] == "off"
+    assert "set it to 'on'" in auto["error_estimate"]["why"]
+    adaptive = run(flag(**smooth, **{"time.step": 0.01, "time.adaptive": True,
+                                     "solver.error_estimate": "on"}),
+                   shared_tmp / "adaptive", write_fields=False)["error_estimate"]
+    assert adaptive["status"] == "partial" and adaptive["time"]["status"] == "off"
+    assert "time.adaptive" in adaptive["time"]["why"] and adaptive["space"]["status"] == "done"
+
+
+def test_periodic_quantities_are_estimated_and_a_mean_on_its_amplitude():
+    """A periodic state's mean, amplitude and frequency are estimated; a mean near zero (a
+    lift's) relative to its amplitude, not to itself."""
+    from fsi.accuracy.transient import compare, quantities
+
+    def summary(mean, amplitude, frequency, uy):
+        return {"displacement_A_y": uy, "steps": 10, "periodic": {"lift": {
+            "mean": mean, "amplitude": amplitude, "frequency": frequency}}}
+
+    fine, coarse = (quantities(summary(0.01, 100.0, 5.0, -1e-3)),
+                    quantities(summary(0.04, 97.0, 5.3, -1.1e-3)))
+    assert set(fine) == {"displacement_A_y", "lift_mean", "lift_amplitude", "lift_frequency"}
+    got = compare(fine, coarse, 2.0, {"max_deflection": 1.0})["relative"]
+    assert got["lift_mean"] == pytest.approx(0.03 / 3 / 100.0)
+    assert got["lift_amplitude"] == pytest.approx(3.0 / 3 / 100.0)
+    assert got["lift_frequency"] == pytest.approx(0.3 / 3 / 5.0)
+    assert got["displacement_A_y"] == pytest.approx(1e-4 / 3 / 1e-3)
+
+
 def test_bdf2_keeps_an_undamped_oscillation(shared_tmp):
     """The free oscillation of the flag (no damping in the model): at 90 steps a period BDF2
     keeps its amplitude from one period to the next within 1 % (the period-to-period change

@@ -1,0 +1,142 @@
+"""The discretisation error estimate of a transient run (solver.error_estimate = 'on'), in two
+parts, each Richardson's from one more run of the scene:
+
+- the time step's: the run again at twice time.step, e = |Q_dt - Q_2dt| / (2^q - 1), q the
+  scheme's order (2 for BDF2, 1 for backward Euler);
+- the mesh's: the run again at the same step on the mesh with every cell twice as large, with
+  the device's measured order, as a steady run's estimate (fsi.accuracy.estimate).
+
+A quantity's estimate is the sum of the two. Estimated: the summary's last values and, for a
+periodic state, each periodic quantity's mean, amplitude and frequency (a mean relative to the
+larger of itself and the amplitude: a lift's mean is near zero). The reruns cost about half the
+run (twice the step) and a quarter (2D) or an eighth (3D) of it (the coarser mesh), more than
+'auto' spends, so only 'on' makes them. With time.adaptive the step follows time.tolerance and
+has no "twice the step": only the mesh's part is made.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from fsi.accuracy.estimate import CELL_COUNTS, ZERO, coarser, natural_sizes
+from fsi.devices import device_for
+from fsi.scene import Scene, SceneError, apply_overrides
+
+# What the reruns need not do: write fields or checkpoints, or estimate again.
+QUIET = {"time.output_every": 0, "time.checkpoint_every": 0, "solver.error_estimate": "off"}
+# Richardson's order of each scheme in time.
+ORDER = {"bdf2": 2.0, "backward-euler": 1.0}
+
+# The last values estimated (those of fsi.accuracy.estimate, and the displaced volume).
+WATCHED = ("max_deflection", "min_gap", "displaced_volume", "pressure_drop", "flow_rate",
+           "drag", "lift", "displacement_A_x", "displacement_A_y")
+
+
+def quantities(summary: dict) -> dict:
+    """The estimated values of a transient summary: its last values and `<q>_mean`,
+    `<q>_amplitude`, `<q>_frequency` of each periodic quantity."""
+    out = {k: v for k, v in summary.items() if isinstance(v, float) and k in WATCHED}
+    for q, p in summary.get("periodic", {}).items():
+        for part in ("mean", "amplitude", "frequency"):
+            out[f"{q}_{part}"] = p[part]
+    return out
+
+
+def compare(fine: dict, coarse: dict, order: float, sizes: dict) -> dict:
+    """Richardson's relative and absolute estimates of the fine run's quantities; one zero on
+    both runs (below ZERO of its natural size in `sizes`) is left out."""
+    factor = 2.0**order - 1.0
+    relative, absolute = {}, {}
+    for key, a in fine.items():
+        b = coarse.get(key)
+        if b is None:
+            continue
+        base = key.rsplit("_", 1)[0] if key.endswith(("_mean", "_amplitude")) else key
+        tiny = ZERO * sizes.get(base, sizes["max_deflection"] if "displacement" in base else 0)
+        if abs(a) <= tiny and abs(b) <= tiny:
+            continue
+        scale = abs(a)
+        if key.endswith("_mean"):  # on the scale of the oscillation about it
+            scale = max(scale, abs(fine.get(base + "_amplitude", 0.0)))
+        absolute[key] = abs(a - b) / factor
+        relative[key] = absolute[key] / scale if scale > 0 else float("inf")
+    return {"relative": relative, "absolute": absolute}
+
+
+def estimate(scene: Scene, summary: dict, out_dir: Path, rerun) -> dict:
+    """summary.json's error_estimate of a finished transient run; rerun(scene, folder) runs a
+    transient scene and returns its summary (raising RuntimeError when it fails)."""
+    mode = scene.solver.error_estimate
+    if mode != "on":
+        return {"status": "off", "why": (
+            f"solver.error_estimate = '{mode}': a transient run's estimate runs it again at "
+            "twice the step (about half its cost) and on a coarser mesh; set it to 'on'")}
+    t0 = time.perf_counter()
+    fine = quantities(summary)
+    device = device_for(scene)
+    dim = summary["dimension"]
+    sizes = natural_sizes(scene, device, dim)
+    parts = {}
+    step = 2.0 * scene.time.step
+    if scene.time.adaptive:
+        parts["time"] = {"status": "off", "why": "time.adaptive: the step follows "
+                         "time.tolerance (the local error per step), not a step to double"}
+    elif step > scene.time.end:
+        parts["time"] = {"status": "off", "why": f"twice time.step ({step:g} s) is past "
+                         f"time.end ({scene.time.end:g} s)"}
+    else:
+        order = ORDER[scene.time.scheme]
+        parts["time"] = _part(apply_overrides(scene, {**QUIET, "time.step": step}),
+                              Path(out_dir) / "error_estimate" / "step", rerun, fine, order,
+                              sizes, {"step_s": step})
+    coarse, why = coarser(scene, device)
+    if coarse is not None:
+        try:
+            device_for(coarse)
+        except SceneError as err:
+            coarse, why = None, f"the coarse mesh is refused: {err}"
+    if coarse is None:
+        parts["space"] = {"status": "off", "why": why}
+    else:
+        mesh = {k: coarse.get(k) for k in ["mesh.refinement"] + [f"mesh.{c}" for c in
+                                                                 CELL_COUNTS]
+                if device.reads(k)}
+        parts["space"] = _part(apply_overrides(coarse, QUIET), Path(out_dir) / "error_estimate"
+                               / "mesh", rerun, fine, device.convergence_order(scene), sizes,
+                               {"coarse_mesh": mesh})
+    done = [p for p in parts.values() if p["status"] == "done"]
+    relative: dict = {}
+    for p in done:
+        for q, e in p["relative"].items():
+            relative[q] = relative.get(q, 0.0) + e
+    elapsed = time.perf_counter() - t0
+    return {"status": "done" if len(done) == len(parts) else "partial" if done else "failed",
+            "method": "richardson", **parts, "relative": relative, "time_s": elapsed,
+            "cost_fraction": elapsed / max(summary["wall_time_s"], 1e-9)}
+
+
+def _part(scene: Scene, folder: Path, rerun, fine: dict, order: float, sizes: dict,
+          about: dict) -> dict:
+    t0 = time.perf_counter()
+    try:
+        other = rerun(scene, folder)
+    except RuntimeError as err:
+        return {"status": "failed", "why": f"the run of {folder.name} failed: {err}", **about}
+    coarse = quantities(other)
+    return {"status": "done", "order": order, **about, "dofs": other["dofs"],
+            "steps": other["steps"], "time_s": time.perf_counter() - t0,
+            **compare(fine, coarse, order, sizes), "values": coarse}
+
+
+def describe(est: dict) -> str:
+    """One line for the log."""
+    if est.get("status") in ("off", "failed"):
+        whys = [est.get("why")] if "why" in est else [
+            f"{k}: {p.get('why')}" for k, p in est.items() if isinstance(p, dict) and "why" in p]
+        return "no error estimate: " + "; ".join(str(w) for w in whys)
+    shown = ", ".join(f"{q.replace('_', ' ')} {e:.1e}" for q, e in est["relative"].items())
+    parts = "; ".join(f"{k} {p['status']}" + (f" ({p['why']})" if "why" in p else "")
+                      for k, p in est.items() if k in ("time", "space"))
+    return (f"estimated relative discretisation error (Richardson in time and mesh, "
+            f"{est['time_s']:.1f} s = {est['cost_fraction']:.0%} of the run; {parts}): {shown}")
