@@ -160,7 +160,8 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     final["error_estimate"] = estimate(
         scene, final, out_dir,
         lambda s, folder: run_transient(s, folder, comm, write_fields=False))
-    log.info("%s", describe(final["error_estimate"]))
+    if scene.solver.error_estimate != "off":  # (the estimate's own runs are 'off')
+        log.info("%s", describe(final["error_estimate"]))
     results.write_json("summary.json", final)
     _finish(series, results, comm, disc)
     return final

@@ -8,9 +8,9 @@ parts, each Richardson's from one more run of the scene:
 
 A quantity's estimate is the sum of the two. Estimated: the summary's last values and, for a
 periodic state, each periodic quantity's mean, amplitude and frequency (a mean relative to the
-larger of itself and the amplitude: a lift's mean is near zero). The reruns cost about half the
-run (twice the step) and a quarter (2D) or an eighth (3D) of it (the coarser mesh), more than
-'auto' spends, so only 'on' makes them. With time.adaptive the step follows time.tolerance and
+larger of itself and the amplitude: a lift's mean is near zero). The reruns cost about as much
+as the run (1.3 times it on CSM3: twice the step takes more Newton iterations a step, and a
+coarser mesh's fixed costs are the same), more than 'auto' spends, so only 'on' makes them. With time.adaptive the step follows time.tolerance and
 has no "twice the step": only the mesh's part is made.
 """
 
@@ -71,7 +71,7 @@ def estimate(scene: Scene, summary: dict, out_dir: Path, rerun) -> dict:
     if mode != "on":
         return {"status": "off", "why": (
             f"solver.error_estimate = '{mode}': a transient run's estimate runs it again at "
-            "twice the step (about half its cost) and on a coarser mesh; set it to 'on'")}
+            "twice the step and on a coarser mesh (about as long as the run); set it to 'on'")}
     t0 = time.perf_counter()
     fine = quantities(summary)
     device = device_for(scene)
