@@ -38,6 +38,15 @@ def test_histories_follow_time(tmp_path):
     assert parse("k", "ramp 2").at(0.5, 8.0) == pytest.approx(2.0)
     assert parse("k", "ramp 2").at(3.0, 8.0) == 8.0
     assert parse("k", "smooth-ramp 2").at(1.0, 2.0) == pytest.approx(1.0)
+    quintic = parse("k", "quintic-ramp 2")
+    assert quintic.at(1.0, 2.0) == pytest.approx(1.0) and quintic.at(3.0, 2.0) == 2.0
+    # Its rate and acceleration vanish at both ends (second differences of the ramp).
+    h = 1e-4
+    for t in (0.0, 2.0):
+        rate = (quintic.at(t + h, 1.0) - quintic.at(t - h, 1.0)) / (2 * h)
+        acceleration = (quintic.at(t + h, 1.0) - 2 * quintic.at(t, 1.0)
+                        + quintic.at(t - h, 1.0)) / h**2
+        assert abs(rate) < 1e-7 and abs(acceleration) < 1e-3
     assert parse("k", "sine 2 1").at(0.125, 3.0) == pytest.approx(4.0)
     table = tmp_path / "p.csv"
     table.write_text("time,pressure\n0,0\n1,100\n3,300\n")

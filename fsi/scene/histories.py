@@ -1,8 +1,8 @@
 """How a load follows time in a transient scene: the text of a time.<key> field read into a
 history, a function of time times (or, for a table, instead of) the scene's value.
 
-"constant", "step T0", "ramp T", "smooth-ramp T", "sine F A" or "table FILE.csv"; the loads'
-values at every step come from here (fsi.solve.transient), and so do the scales (a table may
+"constant", "step T0", "ramp T", "smooth-ramp T", "quintic-ramp T", "sine F A" or
+"table FILE.csv"; the loads' values at every step come from here (fsi.solve.transient), and so do the scales (a table may
 go above the scene's value).
 """
 
@@ -18,8 +18,8 @@ from fsi.scene.fields import SceneError
 
 # Words and their numeric arguments (after the word): what each history reads.
 SHAPES = {"constant": (), "step": ("T0",), "ramp": ("T",), "smooth-ramp": ("T",),
-          "sine": ("F", "A")}
-FORMS = ("'constant', 'step T0', 'ramp T', 'smooth-ramp T', 'sine F A' or "
+          "quintic-ramp": ("T",), "sine": ("F", "A")}
+FORMS = ("'constant', 'step T0', 'ramp T', 'smooth-ramp T', 'quintic-ramp T', 'sine F A' or "
          "'table FILE.csv'")
 
 
@@ -41,6 +41,9 @@ class History:
         if self.shape == "smooth-ramp":
             T = self.args[0]
             return value * (0.5 - 0.5 * math.cos(math.pi * t / T)) if t < T else value
+        if self.shape == "quintic-ramp":  # its rate and acceleration continuous at 0 and T
+            s = min(t / self.args[0], 1.0)
+            return value * s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
         if self.shape == "sine":
             F, A = self.args
             return value + A * math.sin(2.0 * math.pi * F * t)
@@ -87,7 +90,7 @@ def parse(key: str, text: str, base: Path | None = None) -> History:
                          f"({' '.join(names)})") from None
     if not all(math.isfinite(a) for a in args):
         raise SceneError(f"scene key '{key}' = {text!r}: its numbers must be finite")
-    if shape in ("ramp", "smooth-ramp", "sine") and not args[0] > 0:
+    if shape in ("ramp", "smooth-ramp", "quintic-ramp", "sine") and not args[0] > 0:
         raise SceneError(f"scene key '{key}' = {text!r}: {names[0]} must be > 0")
     if shape == "step" and args[0] < 0:
         raise SceneError(f"scene key '{key}' = {text!r}: T0 must be >= 0")

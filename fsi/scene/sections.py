@@ -293,12 +293,14 @@ class Time:
     # How a load follows time: "constant" (the scene's value throughout), "step T0" (0 up
     # to T0, the value after it: "step 0" switches it on at the start), "ramp T" (linear
     # from 0 to the value over [0, T]), "smooth-ramp T" ((1 - cos(pi t / T)) / 2 times the
-    # value over [0, T]), "sine F A" (the value plus A sin(2 pi F t), A in the key's unit),
-    # "table FILE.csv" (columns time, value in SI units, linear between rows, held beyond
-    # them; path relative to the scene file).
+    # value over [0, T]), "quintic-ramp T" (10 s^3 - 15 s^4 + 6 s^5 times the value, s = t / T:
+    # its acceleration continuous too), "sine F A" (the value plus A sin(2 pi F t), A in the
+    # key's unit), "table FILE.csv" (columns time, value in SI units, linear between rows,
+    # held beyond them; path relative to the scene file).
     external_pressure: str = param("constant", "-", "how load.external_pressure follows "
                                    "time: 'constant', 'step T0', 'ramp T', 'smooth-ramp T', "
-                                   "'sine F A' or 'table FILE.csv' (README: transient runs)",
+                                   "'quintic-ramp T', 'sine F A' or 'table FILE.csv' (README: "
+                                   "transient runs)",
                                    None)
     inlet_velocity: str = param("constant", "-", "how fluid.inlet_velocity follows time",
                                 None)
