@@ -185,10 +185,6 @@ def _check_resume(scene: Scene, out_dir: Path) -> None:
     if found is None:
         raise SceneError(f"--resume '{out_dir}': no checkpoint there (time.checkpoint_every "
                          "= 0, or the run stopped before its first)")
-    saved = json.loads((found / "clock.json").read_text())["rows"][-1]["time"]
-    if scene.time.end < saved * (1 + 1e-12):
-        raise SceneError(f"scene key 'time.end' = {scene.time.end!r}: not after the "
-                         f"checkpoint in '{out_dir}' (t = {saved:.6g} s)")
     summary = out_dir / "summary.json"
     if summary.exists():
         last = json.loads(summary.read_text())
@@ -196,3 +192,7 @@ def _check_resume(scene: Scene, out_dir: Path) -> None:
                 1 + 1e-12):
             raise SceneError(f"--resume '{out_dir}': the run there is complete (to extend it, "
                              "give a later time.end)")
+    saved = json.loads((found / "clock.json").read_text())["rows"][-1]["time"]
+    if scene.time.end < saved * (1 + 1e-12):
+        raise SceneError(f"scene key 'time.end' = {scene.time.end!r}: not after the "
+                         f"checkpoint in '{out_dir}' (t = {saved:.6g} s)")

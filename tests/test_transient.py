@@ -257,6 +257,8 @@ def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         run(s, out, write_fields=False)
     monkeypatch.setattr(fsi.transient, "row_of", real)
+    with pytest.raises(SceneError, match="'time.end' = 0.05: not after the checkpoint"):
+        run(s.with_value("time.end", 0.05), out, write_fields=False, resume=True)
     resumed = run(s, out, write_fields=False, resume=True)
     assert resumed["steps"] == whole["steps"] == 10
     for key in ("displacement_A_x", "displacement_A_y"):
@@ -270,8 +272,8 @@ def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
 
 def test_resume_extends_a_finished_run_and_refuses_other_changes(shared_tmp):
     """A finished run resumed with a later time.end goes on as one run to that end would;
-    any key but time.end and the output cadences is refused, naming it, and so is an end
-    before the checkpoint."""
+    any key but time.end and the output cadences is refused, naming it, and so is an end it
+    has already reached."""
     s = flag(**{"time.end": 0.04, "time.step": 0.01, "time.checkpoint_every": 2})
     whole = run(s.with_value("time.end", 0.08), shared_tmp / "whole", write_fields=False)
     out = shared_tmp / "short"
@@ -279,7 +281,7 @@ def test_resume_extends_a_finished_run_and_refuses_other_changes(shared_tmp):
     longer = s.with_value("time.end", 0.08).with_value("time.output_every", 3)
     with pytest.raises(SceneError, match="'time.step' = 0.005 differs from the run there"):
         run(longer.with_value("time.step", 0.005), out, write_fields=False, resume=True)
-    with pytest.raises(SceneError, match="'time.end' = 0.03: not after the checkpoint"):
+    with pytest.raises(SceneError, match="complete"):  # an end it has passed
         run(s.with_value("time.end", 0.03), out, write_fields=False, resume=True)
     extended = run(longer, out, write_fields=False, resume=True)
     assert extended["steps"] == whole["steps"] == 8 and extended["time_reached_s"] == 0.08

@@ -2,8 +2,8 @@
 history, a function of time times (or, for a table, instead of) the scene's value.
 
 "constant", "step T0", "ramp T", "smooth-ramp T", "quintic-ramp T", "sine F A" or
-"table FILE.csv"; the loads' values at every step come from here (fsi.solve.transient), and so do the scales (a table may
-go above the scene's value).
+"table FILE.csv"; the loads' values at every step come from here (fsi.solve.transient), and
+so do the scales (a table may go above the scene's value).
 """
 
 from __future__ import annotations
