@@ -2,12 +2,15 @@
 contact area, width and force against the control pressure — and the closing pressure and
 the flow past closure on three meshes; the same valve over a rounded duct
 (demos/valve_3d_rounded.toml): its closing curve, where it seals, and its leakage against the
-lubrication flow through the gap it leaves; writes its block of docs/valve.md.
+lubrication flow through the gap it leaves, and its first contact on the three meshes; writes
+its blocks of docs/valve.md.
 
     scripts/fsi-env python benchmarks/valve_3d.py [--smoke] [--out results/valve_3d] [--docs F]
+        [--rounded-meshes]
     make valve-3d
 
-The meshes sweep to 30 kPa (1.3 times the closing pressure), the demo to 70 kPa (3 times).
+The meshes sweep to 30 kPa (1.3 times the closing pressure), the demo to 70 kPa (3 times); the
+rounded duct's meshes to 10 kPa, a little past its first contact.
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ MESHES = [("1 plane cell", {"mesh.plane_cells": 1}),
 SMOKE = {"mesh.plane_cells": 1, "sweep.values": [0.0, 20e3]}
 # The rounded duct touches below 10 kPa, and its contact onset takes a minute on one core.
 ROUNDED_SMOKE = {"mesh.plane_cells": 1, "sweep.values": [0.0, 5e3]}
+# The rounded duct's mesh series: up to a little past its first contact (7.7 kPa on the demo's).
+ROUNDED_NEAR = [0.0, 5e3, 7e3, 8e3, 9e3, 10e3]
 FIGURE = "valve_3d_contact.png"
 ROUNDED_FIGURE = "valve_3d_rounded_contact.png"
 
@@ -35,12 +40,17 @@ def main(argv=None) -> int:
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "valve_3d")
     ap.add_argument("--docs", type=Path, default=None)
+    ap.add_argument("--rounded-meshes", action="store_true",
+                    help="only the rounded duct's mesh series (its own docs block)")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     from fsi.report.scripts import load_script, publish
 
     fsi_run = load_script(ROOT / "benchmarks" / "valve.py").fsi_run
     out, report = args.out, {}
+    rounded_meshes(fsi_run, out, args.docs, args.smoke)
+    if args.rounded_meshes:
+        return 0
     base = SMOKE if args.smoke else {}
 
     s, wall = fsi_run(out / "demo", base, demo=DEMO)
@@ -66,10 +76,34 @@ def main(argv=None) -> int:
           f"solve {s['solve_time_s']:.1f} s")
     pictures = {name: path for name, path in pictures.items() if path is not None}
 
+    report["meshes"] = mesh_series(fsi_run, out, DEMO, {**base, "sweep.values": [0.0]}
+                                   if args.smoke else {"sweep.values": NEAR}, args.smoke)
+    out.mkdir(parents=True, exist_ok=True)
+    publish(report, block(report, set(pictures)), out / "valve_3d.json", args.docs, "valve3d")
+    for name, picture in pictures.items() if args.docs else ():  # beside the docs: docs/valve/
+        target = args.docs.parent / args.docs.stem / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(picture.read_bytes())
+    return 0
+
+
+def rounded_meshes(fsi_run, out: Path, docs: Path | None, smoke: bool) -> None:
+    """The rounded duct's first contact on the three meshes (its own docs block and JSON)."""
+    from fsi.report.scripts import publish
+
+    sets = {**ROUNDED_SMOKE, "sweep.values": [0.0]} if smoke else {"sweep.values": ROUNDED_NEAR}
+    rows = mesh_series(fsi_run, out / "rounded_meshes", ROUNDED, sets, smoke)
+    out.mkdir(parents=True, exist_ok=True)
+    publish({"meshes": rows}, rounded_mesh_block(rows), out / "valve_3d_rounded_meshes.json",
+            docs, "valve3d-rounded-meshes")
+
+
+def mesh_series(fsi_run, out: Path, demo: Path, sets: dict, smoke: bool) -> list[dict]:
+    """The scene `demo` with `sets` on each of MESHES (the first only when smoke): per mesh
+    the closing pressure and the last value's flow and contact, against the finest's."""
     conv = []
-    for label, sets in MESHES[:1] if args.smoke else MESHES:
-        sweep = {"sweep.values": [0.0]} if args.smoke else {"sweep.values": NEAR}
-        s, _ = fsi_run(out / label.split()[0], {**base, **sweep, **sets}, demo=DEMO)
+    for label, mesh in MESHES[:1] if smoke else MESHES:
+        s, _ = fsi_run(out / label.split()[0], {**sets, **mesh}, demo=demo)
         last = s["sweep"][-1] if s["sweep"] else {}
         conv.append({"mesh": label, "dofs": s["dofs"], "converged": s["converged"],
                      "closing_pressure_Pa": s.get("closing_pressure"),
@@ -83,14 +117,7 @@ def main(argv=None) -> int:
         for row in conv:
             row[key + "_vs_finest_percent"] = (
                 None if row[key] is None or not finest else 100.0 * (row[key] / finest - 1))
-    report["meshes"] = conv
-    out.mkdir(parents=True, exist_ok=True)
-    publish(report, block(report, set(pictures)), out / "valve_3d.json", args.docs, "valve3d")
-    for name, picture in pictures.items() if args.docs else ():  # beside the docs: docs/valve/
-        target = args.docs.parent / args.docs.stem / name
-        target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_bytes(picture.read_bytes())
-    return 0
+    return conv
 
 
 def rounded_curve(s: dict, wall: float, folder: Path) -> dict:
@@ -131,6 +158,22 @@ def rounded_curve(s: dict, wall: float, folder: Path) -> dict:
     return {"converged": s["converged"], "closing_pressure_Pa": s.get("closing_pressure"),
             "dofs": s["dofs"], "solve_time_s": s["solve_time_s"], "wall_time_s": wall,
             "newton_iterations": s["newton_iterations"], "curve": curve}
+
+
+def rounded_mesh_block(rows: list[dict]) -> str:
+    from fsi.report.scripts import markdown_table as table
+
+    top = f"{ROUNDED_NEAR[-1] / 1e3:g} kPa"
+    return "\n".join([
+        "", f"The rounded duct against the mesh (each swept 0 ... {top}; its first contact, "
+        "interpolated on the closure, and the last value's flow):", "",
+        table(rows, [("mesh", "mesh"), ("dofs", "dofs"), ("converged", "converged"),
+                     ("closing_pressure_Pa", "first contact (Pa)"),
+                     ("closing_pressure_Pa_vs_finest_percent", "vs the finest (%)"),
+                     ("flow_rate_m3_s", f"flow at {top} (m^3/s)"),
+                     ("flow_rate_m3_s_vs_finest_percent", "vs the finest (%)"),
+                     ("solve_time_s", "solve s")]),
+        ""])
 
 
 def block(report: dict, pictures: set = frozenset()) -> str:

@@ -149,9 +149,16 @@ def test_valve_3d_smoke(tmp_path):
     a mesh row reach the JSON and the docs block (no contact yet: no closing pressure)."""
     bench = load_script(ROOT / "benchmarks" / "valve_3d.py")
     docs = tmp_path / "valve.md"
-    docs.write_text("# Valve\n\n<!-- valve3d:begin -->\nold\n<!-- valve3d:end -->\n")
+    docs.write_text("# Valve\n\n<!-- valve3d:begin -->\nold\n<!-- valve3d:end -->\n"
+                    "<!-- valve3d-rounded-meshes:begin -->\nold\n"
+                    "<!-- valve3d-rounded-meshes:end -->\n")
     assert bench.main(["--smoke", "--out", str(tmp_path / "out"), "--docs", str(docs)]) == 0
     saved = json.loads((tmp_path / "out" / "valve_3d.json").read_text())
+    # The rounded duct's mesh series, its own block: at rest on the coarsest mesh.
+    rounded_meshes = json.loads((tmp_path / "out" / "valve_3d_rounded_meshes.json").read_text())
+    (row,) = rounded_meshes["meshes"]
+    assert row["converged"] and row["closing_pressure_Pa"] is None and row["flow_rate_m3_s"] > 0
+    assert "The rounded duct against the mesh" in docs.read_text()
     curve = saved["demo"]["curve"]
     assert saved["demo"]["converged"] and saved["demo"]["closing_pressure_Pa"] is None
     assert [r["control_pressure_Pa"] for r in curve] == [0.0, 20e3]
