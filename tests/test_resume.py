@@ -65,4 +65,5 @@ def test_resume_refuses_another_scene(shared_tmp, capsys):
     code = cli.main(["run", SCENE, "--resume", str(out), "--set", "load.external_pressure=1",
                      *ARGS[:6], "--quiet"])
     assert code == 2
-    assert "scene key 'load.external_pressure' = 1.0 differs" in capsys.readouterr().err
+    if MPI.COMM_WORLD.rank == 0:  # the error is printed once
+        assert "scene key 'load.external_pressure' = 1.0 differs" in capsys.readouterr().err

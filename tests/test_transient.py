@@ -272,8 +272,9 @@ def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
 
 def test_resume_extends_a_finished_run_and_refuses_other_changes(shared_tmp):
     """A finished run resumed with a later time.end goes on as one run to that end would;
-    any key but time.end and the output cadences is refused, naming it, and so is an end it
-    has already reached."""
+    any key but time.end and time.output_every is refused, naming it (the checkpoints'
+    cadence too: a Jacobian is kept across steps up to each), and so is an end it has
+    already reached."""
     s = flag(**{"time.end": 0.04, "time.step": 0.01, "time.checkpoint_every": 2})
     whole = run(s.with_value("time.end", 0.08), shared_tmp / "whole", write_fields=False)
     out = shared_tmp / "short"
@@ -281,6 +282,9 @@ def test_resume_extends_a_finished_run_and_refuses_other_changes(shared_tmp):
     longer = s.with_value("time.end", 0.08).with_value("time.output_every", 3)
     with pytest.raises(SceneError, match="'time.step' = 0.005 differs from the run there"):
         run(longer.with_value("time.step", 0.005), out, write_fields=False, resume=True)
+    with pytest.raises(SceneError, match="'time.checkpoint_every' = 3 differs"):
+        run(longer.with_value("time.checkpoint_every", 3), out, write_fields=False,
+            resume=True)
     with pytest.raises(SceneError, match="complete"):  # an end it has passed
         run(s.with_value("time.end", 0.03), out, write_fields=False, resume=True)
     extended = run(longer, out, write_fields=False, resume=True)
@@ -316,9 +320,9 @@ def test_resume_on_another_number_of_ranks(shared_tmp, monkeypatch):
         assert resumed[key] == pytest.approx(whole[key], rel=1e-9)
 
 
-def test_jacobian_reuse_saves_assemblies_not_accuracy(shared_tmp, monkeypatch):
-    """time.jacobian_reuse = 3 assembles fewer Jacobians than a fresh one every iteration (1),
-    and lands on the same answer to the Newton tolerance."""
+@pytest.fixture
+def assemblies(monkeypatch):
+    """{"n": the Jacobian assemblies made so far} (the test may reset it)."""
     import fsi.solve.snes
 
     real, count = fsi.solve.snes.fem_petsc.assemble_matrix, {"n": 0}
@@ -328,6 +332,13 @@ def test_jacobian_reuse_saves_assemblies_not_accuracy(shared_tmp, monkeypatch):
         return real(*args, **kw)
 
     monkeypatch.setattr(fsi.solve.snes.fem_petsc, "assemble_matrix", counted)
+    return count
+
+
+def test_jacobian_reuse_saves_assemblies_not_accuracy(shared_tmp, assemblies):
+    """time.jacobian_reuse = 3 assembles fewer Jacobians than a fresh one every iteration (1),
+    and lands on the same answer to the Newton tolerance."""
+    count = assemblies
     out = {}
     for reuse in (1, 3):
         count["n"] = 0
@@ -343,6 +354,23 @@ def test_jacobian_reuse_saves_assemblies_not_accuracy(shared_tmp, monkeypatch):
                 "solver.petsc": {"snes_lag_jacobian": 1}})
     theirs = run(s, shared_tmp / "theirs", write_fields=False)
     assert count["n"] == n_fresh and theirs["newton_iterations"] == fresh["newton_iterations"]
+
+
+def test_a_stale_kept_jacobian_is_replaced(shared_tmp, assemblies, monkeypatch):
+    """A kept Jacobian whose step reduced the residual by less than snes.STALE is assembled
+    afresh at the next iteration: with every kept step counted stale (STALE = 0) a run
+    assembles more often than with none (STALE = inf), to the same answer."""
+    count = assemblies
+    out = {}
+    for stale in (0.0, float("inf")):
+        monkeypatch.setattr(fsi.solve.snes, "STALE", stale)
+        count["n"] = 0
+        s = flag(**{"time.end": 0.1, "time.step": 0.01, "time.jacobian_reuse": 5})
+        out[stale] = (run(s, shared_tmp / f"stale_{stale}", write_fields=False), count["n"])
+    (eager, n_eager), (never, n_never) = out[0.0], out[float("inf")]
+    assert n_eager > n_never
+    for key in ("displacement_A_x", "displacement_A_y"):
+        assert eager[key] == pytest.approx(never[key], rel=1e-6)
 
 
 def test_a_failed_step_says_why_and_keeps_the_series(shared_tmp):

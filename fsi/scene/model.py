@@ -270,9 +270,10 @@ def load(path: str | Path, overrides: list[str] = ()) -> Scene:
     return modulus_from_indentation(scene, path.parent)
 
 
-# The keys a resumed transient run may change: how far it goes and what it writes, not the
-# states already computed (time.end later than where the run got extends it).
-RESUME_MAY_CHANGE = ("time.end", "time.output_every", "time.checkpoint_every")
+# The keys a resumed transient run may change: how far it goes and how often it writes its
+# fields, not the states already computed (time.end later than where the run got extends
+# it). Not the checkpoints' cadence: a Jacobian is kept across steps up to each checkpoint.
+RESUME_MAY_CHANGE = ("time.end", "time.output_every")
 
 
 def check_resumable(scene: Scene, out_dir: Path) -> None:

@@ -273,10 +273,12 @@ class Time:
     tolerance: float = param(1e-4, "-", "time.adaptive: local error per step, relative to "
                              "the largest displacement and velocity", positive)
     jacobian_reuse: int = param(
-        3, "-", "Newton keeps a step's Jacobian and its factorisation for up to this many "
-        "iterations (a step that fails retries with a fresh one at every iteration); each "
-        "step starts with a fresh one, so a resumed run repeats the uninterrupted one; 1: a "
-        "fresh Jacobian at every iteration. [solver.petsc] snes_lag_jacobian overrides it",
+        10, "-", "Newton keeps a Jacobian and its factorisation for up to this many "
+        "iterations, from step to step while the step stays the same; a fresh one after every "
+        "checkpoint (so a resumed run repeats the uninterrupted one), when the step changes, "
+        "when a kept one's iteration reduced the residual less than tenfold, and at every "
+        "iteration of a failed step's retry; 1: a fresh Jacobian at every iteration. "
+        "[solver.petsc] snes_lag_jacobian overrides it",
         positive,
     )
     initial: str = param(

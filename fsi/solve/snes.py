@@ -34,6 +34,10 @@ DEFAULT_OPTIONS = {
 # Below this (relative to the state's size) a Dirichlet value's mismatch is round-off of the
 # Newton update x - (x - g), whose lifting would change the residual by less than that.
 LIFTING_ROUNDOFF = 1e-13
+# A kept Jacobian (jacobian_lag > 1) whose last step reduced the residual by less than this
+# factor is replaced at the next iteration: it has gone stale, and a fresh one's quadratic
+# step is then cheaper than more of its linear ones (measured: docs/transient.md).
+STALE = 0.1
 # The default's keys that only a MUMPS factorisation uses (an iterative solve drops them).
 DIRECT_ONLY = ("pc_factor_mat_solver_type", "mat_mumps_icntl_14")
 
@@ -158,9 +162,13 @@ class NonlinearProblem:
         self.step_cuts = 0
 
         comm = u.function_space.mesh.comm
-        # Newton assembles the Jacobian at every this many iterations of a solve (each solve
-        # starts with a fresh one); 1: at every iteration.
+        # Newton assembles the Jacobian at every this many iterations (1: at every one); a
+        # solve starts with a fresh one unless keep_across_solves (a transient run's steps),
+        # and a kept one that has gone stale is replaced.
         self.jacobian_lag = 1
+        self.keep_across_solves = False
+        self._age = None  # iterations since the Jacobian was assembled (None: assemble)
+        self._kept_from = None  # the residual norm where a kept Jacobian was last used
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(petsc_options_prefix)
         user = dict(petsc_options or {})
@@ -235,9 +243,21 @@ class NonlinearProblem:
         scale = max(1.0, x.norm(PETSc.NormType.NORM_INFINITY))
         return not gap.norm(PETSc.NormType.NORM_INFINITY) <= LIFTING_ROUNDOFF * scale
 
+    def fresh_jacobian(self) -> None:
+        """The next Newton iteration assembles the Jacobian whatever the lag."""
+        self._age = None
+
     def _J(self, snes, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
-        if snes is not None and snes.getIterationNumber() % self.jacobian_lag:
-            return  # A unchanged: PETSc keeps its factorisation too
+        if snes is not None and self._age is not None:
+            first = snes.getIterationNumber() == 0
+            norm = snes.getFunctionNorm()
+            stale = not first and self._kept_from is not None and norm > STALE * self._kept_from
+            if (self._age + 1 < self.jacobian_lag and not stale
+                    and (self.keep_across_solves or not first)):
+                self._age += 1
+                self._kept_from = norm
+                return  # A unchanged: PETSc keeps its factorisation too
+        self._age, self._kept_from = 0, None
         t0 = PETSc.Log.getTime()
         A.zeroEntries()
         fem_petsc.assemble_matrix(A, self.a, bcs=self.bcs)

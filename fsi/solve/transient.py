@@ -31,6 +31,8 @@ GROW, SHRINK, SAFETY = 2.0, 0.25, 0.9
 FOLDING = 0.01
 # A last step shorter than this fraction of the step is merged into the one before it.
 SLIVER = 1e-3
+# A last step within this fraction of the step is the step (the round-off of a sum of steps).
+ROUNDOFF = 1e-9
 
 
 class TransientError(RuntimeError):
@@ -93,6 +95,8 @@ def integrate(solver, clock: Clock, on_step=None) -> Clock:
         return _steps(solver, clock, on_step)
     finally:  # a steady solve after it assembles at every iteration again
         solver.problem.jacobian_lag = 1
+        solver.problem.keep_across_solves = False
+        solver.problem.fresh_jacobian()
 
 
 def _steps(solver, clock: Clock, on_step) -> Clock:
@@ -109,13 +113,28 @@ def _steps(solver, clock: Clock, on_step) -> Clock:
     # The user's own PETSc lag, if given, stays theirs (it counts from each solve's start too
     # unless they make it persist across solves).
     reuse = 1 if "snes_lag_jacobian" in scene.solver.petsc else tc.jacobian_reuse
+    problem.keep_across_solves = reuse > 1
+    every = tc.checkpoint_every
+    kept_for = None  # the BDF coefficients the kept Jacobian was assembled with
     while clock.time < end * (1 - 1e-12):
         dt = min(step, end - clock.time)
         if end - clock.time - dt < SLIVER * dt:
             dt = end - clock.time
+        if abs(end - clock.time - step) <= ROUNDOFF * step:
+            # The last step, short of the others only by the round-off of their sum: the
+            # step itself, so that a run to this end and one past it take the same steps.
+            dt = step
         retries, report, extrapolate = 0, None, True
         while True:
             disc.time.set_step(dt, clock.last_step if bdf2 and clock.steps else None)
+            coefficients = tuple(float(c.value) for c in disc.time.coefficients)
+            # A Jacobian is kept from step to step only while the step's coefficients stay
+            # the same, and never past a checkpoint: a resumed run starts with a fresh one,
+            # and so does the uninterrupted run there, so the two stay alike.
+            if (coefficients != kept_for or retries or not extrapolate
+                    or (every and clock.steps % every == 0)):
+                problem.fresh_jacobian()
+            kept_for = coefficients
             set_loads(solver, (clock.time + dt) * scales.time, following)
             predicted = (_predict(clock, previous, before, dt, quadratic=tc.adaptive)
                          if extrapolate else previous.copy())
