@@ -1,8 +1,9 @@
 """Time integration of a transient scene: one Newton solve of the monolithic system per step
 (BDF2, or backward Euler), the loads following their time histories, the step halved when
 Newton fails and, with time.adaptive, chosen from BDF2's local error estimate. Newton keeps a
-step's Jacobian for time.jacobian_reuse iterations (measured: 1.4 times faster on the valve
-step for 3 more iterations of 444, docs/transient.md).
+factorised Jacobian for time.jacobian_reuse iterations, from step to step while the step
+stays the same and up to the next checkpoint (measured: FSI3's start-up 5 times faster, its
+periodic state and the valve step 2 times, docs/transient.md).
 
 The state is predicted by extrapolating the previous levels (Newton's start). With
 time.adaptive the predictor is quadratic, so that its distance to the solution is of the
