@@ -240,23 +240,28 @@ def test_timeseries_and_summary(shared_tmp):
     assert (out / "timeseries.png").exists()
 
 
+def killed_run(scene, out, monkeypatch, rows: int) -> None:
+    """The scene run into `out` and killed as it writes its (rows + 1)-th timeseries row
+    (t = 0 counts as one)."""
+    real, calls = fsi.transient.row_of, {"n": 0}
+
+    def dies(*args):
+        calls["n"] += 1
+        if calls["n"] > rows:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(fsi.transient, "row_of", dies)
+    with pytest.raises(KeyboardInterrupt):
+        run(scene, out, write_fields=False)
+    monkeypatch.setattr(fsi.transient, "row_of", real)
+
+
 def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
     s = flag(**{"time.end": 0.1, "time.step": 0.01, "time.checkpoint_every": 3})
     whole = run(s, shared_tmp / "whole", write_fields=False)
     out = shared_tmp / "killed"
-    calls = {"n": 0}
-    real = fsi.transient.row_of
-
-    def dies_at_step_8(*args):
-        calls["n"] += 1
-        if calls["n"] > 8:  # t = 0 and seven steps: the last checkpoint is at step 6
-            raise KeyboardInterrupt
-        return real(*args)
-
-    monkeypatch.setattr(fsi.transient, "row_of", dies_at_step_8)
-    with pytest.raises(KeyboardInterrupt):
-        run(s, out, write_fields=False)
-    monkeypatch.setattr(fsi.transient, "row_of", real)
+    killed_run(s, out, monkeypatch, 8)  # t = 0 and seven steps: the last checkpoint at step 6
     with pytest.raises(SceneError, match="'time.end' = 0.05: not after the checkpoint"):
         run(s.with_value("time.end", 0.05), out, write_fields=False, resume=True)
     resumed = run(s, out, write_fields=False, resume=True)
@@ -268,6 +273,24 @@ def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
     assert len(a) == len(b)
     with pytest.raises(SceneError, match="complete"):
         run(s, out, write_fields=False, resume=True)
+
+
+def test_resume_of_adaptive_steps_takes_the_step_chosen_next(shared_tmp, monkeypatch):
+    """Adaptive steps, killed and resumed: the resumed run starts with the step the error
+    estimate chose after the checkpoint's (kept in it), so it repeats the uninterrupted one."""
+    s = flag(**{"time.end": 0.2, "time.step": 0.01, "time.adaptive": True,
+                "time.tolerance": 1e-4, "time.gravity": "smooth-ramp 0.2",
+                "time.checkpoint_every": 3})
+    whole = run(s, shared_tmp / "whole", write_fields=False)
+    out = shared_tmp / "killed"
+    killed_run(s, out, monkeypatch, 5)  # t = 0 and four steps: the last checkpoint at step 3
+    resumed = run(s, out, write_fields=False, resume=True)
+    assert resumed["steps"] == whole["steps"]
+    a = [r.split(",")[:2] for r in (shared_tmp / "whole" / "timeseries.csv").read_text()
+         .splitlines()]
+    assert a == [r.split(",")[:2] for r in (out / "timeseries.csv").read_text().splitlines()]
+    for key in ("displacement_A_x", "displacement_A_y"):
+        assert resumed[key] == pytest.approx(whole[key], rel=1e-10, abs=1e-16)
 
 
 def test_resume_extends_a_finished_run_and_refuses_other_changes(shared_tmp):
@@ -300,17 +323,7 @@ def test_resume_on_another_number_of_ranks(shared_tmp, monkeypatch):
     s = flag(**{"time.end": 0.06, "time.step": 0.01, "time.checkpoint_every": 2})
     whole = run(s, shared_tmp / "whole", write_fields=False)
     out = shared_tmp / "killed"
-    real, calls = fsi.transient.row_of, {"n": 0}
-
-    def dies_at_step_4(*args):
-        calls["n"] += 1
-        if calls["n"] > 4:
-            raise KeyboardInterrupt
-        return real(*args)
-
-    monkeypatch.setattr(fsi.transient, "row_of", dies_at_step_4)
-    with pytest.raises(KeyboardInterrupt):
-        run(s, out, write_fields=False)
+    killed_run(s, out, monkeypatch, 4)
     scene_file = out / "scene.toml"
     subprocess.run(["mpirun", "-n", "2", "fsi", "run", str(scene_file), "--resume", str(out),
                     "--quiet", "--no-fields"], check=True, env=env_for_subprocess())

@@ -61,6 +61,24 @@ def coarser(scene: Scene, device: Device) -> tuple[Scene | None, str]:
     return apply_overrides(scene, {f"mesh.{k}": getattr(m, k) // 2 for k in counts}), ""
 
 
+def runnable_coarser(scene: Scene, device: Device) -> tuple[Scene | None, str]:
+    """coarser(), and None with why when its device refuses the coarse scene."""
+    coarse, why = coarser(scene, device)
+    if coarse is None:
+        return None, why
+    try:
+        device_for(coarse)
+    except SceneError as err:
+        return None, f"the coarse mesh is refused: {err}"
+    return coarse, ""
+
+
+def mesh_settings(scene: Scene, device: Device) -> dict:
+    """The mesh keys that set the scene's cell sizes, with their values."""
+    keys = ["mesh.refinement"] + [f"mesh.{c}" for c in CELL_COUNTS]
+    return {k: scene.get(k) for k in keys if device.reads(k)}
+
+
 # A quantity below this fraction of its natural size (the length, stress, flux and force
 # scales of the scene) is zero to the Newton tolerance on both meshes: it has no relative
 # error to estimate (the Couette cell's deflection, 1e-14 m in a 1 m cell).
@@ -115,13 +133,9 @@ def decide(mode: str, device: Device, scene: Scene, run_time: float, dim: int
     """The coarse scene to solve, or None and why no estimate is made."""
     if mode == "off":
         return None, "solver.error_estimate = 'off'"
-    coarse, why = coarser(scene, device)
+    coarse, why = runnable_coarser(scene, device)
     if coarse is None:
         return None, why
-    try:
-        device_for(coarse)
-    except SceneError as err:
-        return None, f"the coarse mesh is refused: {err}"
     if mode == "auto":
         share = predicted_fraction(device, scene, coarse, run_time, dim)
         if share > AUTO_LIMIT:
@@ -203,9 +217,7 @@ def estimate(scene: Scene, rows: list[dict], comm: MPI.Comm, run_time: float, di
     elapsed = time.perf_counter() - t0
     return {"status": "done", "method": "richardson", "order": order,
             "coarse_from": "the previous refinement level" if previous else "a coarse solve",
-            "coarse_mesh": {k: coarse.get(k) for k in
-                            ["mesh.refinement"] + [f"mesh.{c}" for c in CELL_COUNTS]
-                            if device.reads(k)},
+            "coarse_mesh": mesh_settings(coarse, device),
             "coarse_dofs": coarse_dofs, "dofs": dofs, "time_s": elapsed,
             "cost_fraction": elapsed / max(run_time, 1e-9), **last}
 

@@ -20,24 +20,23 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from fsi.accuracy.estimate import CELL_COUNTS, ZERO, coarser, natural_sizes
+from fsi.accuracy.estimate import (ZERO, estimated_keys, mesh_settings, natural_sizes,
+                                   runnable_coarser)
 from fsi.devices import device_for
-from fsi.scene import Scene, SceneError, apply_overrides
+from fsi.scene import Scene, apply_overrides
 
 # What the reruns need not do: write fields or checkpoints, or estimate again.
 QUIET = {"time.output_every": 0, "time.checkpoint_every": 0, "solver.error_estimate": "off"}
 # Richardson's order of each scheme in time.
 ORDER = {"bdf2": 2.0, "backward-euler": 1.0}
 
-# The last values estimated (those of fsi.accuracy.estimate, and the displaced volume).
-WATCHED = ("max_deflection", "min_gap", "displaced_volume", "pressure_drop", "flow_rate",
-           "drag", "lift", "displacement_A_x", "displacement_A_y")
-
 
 def quantities(summary: dict) -> dict:
-    """The estimated values of a transient summary: its last values and `<q>_mean`,
-    `<q>_amplitude`, `<q>_frequency` of each periodic quantity."""
-    out = {k: v for k, v in summary.items() if isinstance(v, float) and k in WATCHED}
+    """The estimated values of a transient summary: its last values (a steady run's, and the
+    displaced volume) and `<q>_mean`, `<q>_amplitude`, `<q>_frequency` of each periodic
+    quantity."""
+    last = estimated_keys(summary) + ["displaced_volume"]
+    out = {k: summary[k] for k in last if isinstance(summary.get(k), float)}
     for q, p in summary.get("periodic", {}).items():
         for part in ("mean", "amplitude", "frequency"):
             out[f"{q}_{part}"] = p[part]
@@ -91,21 +90,13 @@ def estimate(scene: Scene, summary: dict, out_dir: Path, rerun) -> dict:
         parts["time"] = _part(apply_overrides(scene, {**QUIET, "time.step": step}),
                               Path(out_dir) / "error_estimate" / "step", rerun, fine, order,
                               sizes, {"step_s": step})
-    coarse, why = coarser(scene, device)
-    if coarse is not None:
-        try:
-            device_for(coarse)
-        except SceneError as err:
-            coarse, why = None, f"the coarse mesh is refused: {err}"
+    coarse, why = runnable_coarser(scene, device)
     if coarse is None:
         parts["space"] = {"status": "off", "why": why}
     else:
-        mesh = {k: coarse.get(k) for k in ["mesh.refinement"] + [f"mesh.{c}" for c in
-                                                                 CELL_COUNTS]
-                if device.reads(k)}
         parts["space"] = _part(apply_overrides(coarse, QUIET), Path(out_dir) / "error_estimate"
                                / "mesh", rerun, fine, device.convergence_order(scene), sizes,
-                               {"coarse_mesh": mesh})
+                               {"coarse_mesh": mesh_settings(coarse, device)})
     done = [p for p in parts.values() if p["status"] == "done"]
     relative: dict = {}
     for p in done:
