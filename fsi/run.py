@@ -20,8 +20,8 @@ from fsi.accuracy.estimate import coarse_first, describe, estimate
 from fsi.devices import device_for
 from fsi.reduced.model import summary_block as reduced_model
 from fsi.report import lines
-from fsi.report.contact import UNCHECKED_LEAKAGE, closing_pressure, lubrication_flow, \
-    patch_csv, unresolved_leakage
+from fsi.report.contact import UNCHECKED_LEAKAGE, UNCHECKED_LEAKAGE_QUADS, closing_pressure, \
+    lubrication_flow, patch_csv, unresolved_leakage
 from fsi.report.contact import summary_block as contact_summary
 from fsi.report.observables import headline, max_deflection, membrane_profile, observables
 from fsi.report.output import Results, scene_toml
@@ -247,7 +247,8 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
     log.info("%s", describe(est))
     closed = any(r.get("lubrication_flow") for r in rows)  # a 2D valve that closed
     if est["status"] != "done" and closed and not said["leakage"]:
-        log.warning("%s", UNCHECKED_LEAKAGE)
+        log.warning("%s", UNCHECKED_LEAKAGE_QUADS if scene.mesh.cell_type == "quadrilateral"
+                    else UNCHECKED_LEAKAGE)
     if sw.parameter and est["status"] == "done":
         results.write_rows("sweep.csv", rows)  # now with the error_<quantity> columns
     final = summary(converged=True, error_estimate=est,

@@ -5,6 +5,7 @@ from geometry.channel2d import (
     ChannelSizing,
     Marker,
     build_channel_2d,
+    build_channel_2d_quads,
     build_straight_channel_2d,
 )
 from geometry.channel3d import RoundedFloor, build_channel_3d, build_channel_3d_hex
@@ -24,6 +25,7 @@ __all__ = [
     "TurekHronDims",
     "TurekHronSizing",
     "build_channel_2d",
+    "build_channel_2d_quads",
     "build_channel_3d",
     "build_channel_3d_hex",
     "build_couette_2d",

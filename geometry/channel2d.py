@@ -13,7 +13,7 @@ from enum import IntEnum
 import gmsh
 from mpi4py import MPI
 
-from geometry.meshing import MeshResult, gmsh_session, to_dolfinx
+from geometry.meshing import MeshResult, add_groups, gmsh_session, to_dolfinx
 
 
 class Marker(IntEnum):
@@ -60,7 +60,6 @@ def build_channel_2d(
     """Mesh fluid and membrane (conforming on the interface) with graded triangles."""
     H, L, t, Lu, Ld = dims.H, dims.L, dims.t, dims.Lu, dims.Ld
     x0, x1 = -(Lu + L / 2), L / 2 + Ld
-    eps = 1e-3 * min(H, L, t)  # OCC bounding boxes carry a tolerance margin
     with gmsh_session(comm) as model:
         if comm.rank == 0:
             occ = model.occ
@@ -69,47 +68,69 @@ def build_channel_2d(
             occ.fragment([(2, fluid)], [(2, solid)])
             occ.synchronize()
 
-            def curves_in(xa, ya, xb, yb):
-                return [
-                    c[1]
-                    for c in model.getEntitiesInBoundingBox(
-                        xa - eps, ya - eps, -eps, xb + eps, yb + eps, eps, dim=1
-                    )
-                ]
-
-            def surface_in(xa, ya, xb, yb):
-                found = model.getEntitiesInBoundingBox(
-                    xa - eps, ya - eps, -eps, xb + eps, yb + eps, eps, dim=2
-                )
-                return [s[1] for s in found]
-
-            fluid_s = surface_in(x0, 0.0, x1, H)
-            solid_s = surface_in(-L / 2, H, L / 2, H + t)
-            inlet = curves_in(x0, 0.0, x0, H)
-            outlet = curves_in(x1, 0.0, x1, H)
-            interface = curves_in(-L / 2, H, L / 2, H)
-            top = curves_in(-L / 2, H + t, L / 2, H + t)
-            clamp = curves_in(-L / 2, H, -L / 2, H + t) + curves_in(L / 2, H, L / 2, H + t)
-            top_wall = [c for c in curves_in(x0, H, x1, H) if c not in interface]
-            wall = curves_in(x0, 0.0, x1, 0.0) + top_wall
-
-            model.addPhysicalGroup(2, fluid_s, Marker.FLUID, "fluid")
-            model.addPhysicalGroup(2, solid_s, Marker.SOLID, "solid")
-            for tag, curves, name in [
-                (Marker.INLET, inlet, "inlet"),
-                (Marker.OUTLET, outlet, "outlet"),
-                (Marker.WALL, wall, "wall"),
-                (Marker.INTERFACE, interface, "interface"),
-                (Marker.CLAMP, clamp, "clamp"),
-                (Marker.TOP, top, "top"),
-            ]:
-                model.addPhysicalGroup(1, curves, tag, name)
-
+            interface, top = _tag(model, dims)
             _size_fields(model, dims, sizing, interface, top)
             model.mesh.generate(2)
             if order > 1:
                 model.mesh.setOrder(order)
         return to_dolfinx(model, comm, gdim=2)
+
+
+def build_channel_2d_quads(dims: ChannelDims, along: list[list[float]], layers: int,
+                           membrane_layers: int, comm: MPI.Comm = MPI.COMM_WORLD) -> MeshResult:
+    """Structured quadrilaterals: columns along the channel at the node fractions `along` (of
+    the upstream channel, the membrane and the downstream channel, each from its upstream
+    end), `layers` equal cells across H and `membrane_layers` through t. Each column keeps
+    its cells stacked between floor and membrane, so a membrane pressed toward the floor
+    squeezes whole columns evenly instead of folding the few triangles under it."""
+    H, L, t, Lu, Ld = dims.H, dims.L, dims.t, dims.Lu, dims.Ld
+    xs = [-(Lu + L / 2), -L / 2, L / 2, L / 2 + Ld]
+    with gmsh_session(comm) as model:
+        if comm.rank == 0:
+            geo = model.geo
+            point, lines = (0, geo.addPoint(xs[0], 0.0, 0.0)), []
+            for k, fractions in enumerate(along):
+                if xs[k + 1] - xs[k] <= 0.0:
+                    continue  # no channel on that side
+                out = geo.extrude([point], xs[k + 1] - xs[k], 0, 0,
+                                  numElements=[1] * len(fractions), heights=fractions)
+                point, lines = out[0], lines + [(out[1], k)]
+            # One extrusion of all segments keeps their shared edges single (conforming).
+            out = geo.extrude([line for line, _ in lines], 0, H, 0, numElements=[layers],
+                              recombine=True)
+            tops = [out[4 * i] for i in range(len(lines))]  # top, surface, two sides each
+            membrane = [top for top, (_, k) in zip(tops, lines) if k == 1]
+            geo.extrude(membrane, 0, t, 0, numElements=[membrane_layers], recombine=True)
+            geo.synchronize()
+            _tag(model, dims)
+            model.mesh.generate(2)
+        return to_dolfinx(model, comm, gdim=2)
+
+
+def _tag(model, dims: ChannelDims) -> tuple[list[int], list[int]]:
+    """The channel's fluid and membrane, inlet, outlet, rigid walls, the membrane's wetted
+    underside, clamped ends and loaded top, found by place; returns (interface, top)."""
+    H, L, t, Lu, Ld = dims.H, dims.L, dims.t, dims.Lu, dims.Ld
+    x0, x1 = -(Lu + L / 2), L / 2 + Ld
+    eps = 1e-3 * min(H, L, t)  # OCC bounding boxes carry a tolerance margin
+
+    def inside(xa, ya, xb, yb, dim):
+        return [e[1] for e in model.getEntitiesInBoundingBox(
+            xa - eps, ya - eps, -eps, xb + eps, yb + eps, eps, dim=dim)]
+
+    interface = inside(-L / 2, H, L / 2, H, 1)
+    top = inside(-L / 2, H + t, L / 2, H + t, 1)
+    clamp = inside(-L / 2, H, -L / 2, H + t, 1) + inside(L / 2, H, L / 2, H + t, 1)
+    top_wall = [c for c in inside(x0, H, x1, H, 1) if c not in interface]
+    add_groups(model, 2, [(Marker.FLUID, inside(x0, 0.0, x1, H, 2), "fluid"),
+                          (Marker.SOLID, inside(-L / 2, H, L / 2, H + t, 2), "solid")],
+               [(Marker.INLET, inside(x0, 0.0, x0, H, 1), "inlet"),
+                (Marker.OUTLET, inside(x1, 0.0, x1, H, 1), "outlet"),
+                (Marker.WALL, inside(x0, 0.0, x1, 0.0, 1) + top_wall, "wall"),
+                (Marker.INTERFACE, interface, "interface"),
+                (Marker.CLAMP, clamp, "clamp"),
+                (Marker.TOP, top, "top")])
+    return interface, top
 
 
 def _size_fields(model, dims: ChannelDims, sizing: ChannelSizing, interface, top) -> None:

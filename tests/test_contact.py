@@ -6,7 +6,7 @@ import ufl
 from dolfinx import fem, la
 from mpi4py import MPI
 
-from conftest import coarse
+from conftest import coarse, valve as _valve
 from fsi.report.contact import closing_pressure, contact_length
 from fsi.run import run
 from fsi.scene import SceneError
@@ -182,16 +182,6 @@ def test_contact_length_of_a_dip_between_nodes():
     X = np.array([-0.3, 0.1, 0.5])  # one edge, midpoint in the middle
     gap = 0.099 + X**2  # 0.189, 0.109, 0.349 at the nodes; 0.099 at X = 0
     assert contact_length(disc, X, 1.0 - gap) == pytest.approx(2 * np.sqrt(0.001), rel=1e-9)
-
-
-def _valve(**overrides):
-    """demos/valve_2d.toml with 2 mm rigid leads, swept densely around its closure."""
-    from conftest import ROOT
-    from fsi.scene import apply_overrides, load
-
-    near = [0.0, 16e3, 20e3, 21e3, 22e3, 22.5e3, 23e3, 24e3, 26e3]
-    return apply_overrides(load(ROOT / "demos" / "valve_2d.toml"), {
-        "geometry.Lu": 2e-3, "geometry.Ld": 2e-3, "sweep.values": near, **overrides})
 
 
 def test_valve_closes_and_its_closing_pressure_holds_on_a_finer_mesh(shared_tmp, caplog):

@@ -91,8 +91,10 @@ def test_mesh_convergence_rate():
 
 
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")
-def test_one_and_two_ranks_agree(shared_tmp):
-    overrides = ["mesh.membrane_cells=2", "mesh.fluid_cells=2", "mesh.corner_factor=2.0"]
+@pytest.mark.parametrize("cells", ["triangle", "quadrilateral"])
+def test_one_and_two_ranks_agree(shared_tmp, cells):
+    overrides = ["mesh.membrane_cells=2", "mesh.fluid_cells=2", "mesh.corner_factor=2.0",
+                 f"mesh.cell_type={cells}"]
     sets = [a for o in overrides for a in ("--set", o)]
     results = {}
     for n in (1, 2):

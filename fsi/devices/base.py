@@ -87,6 +87,7 @@ class Device:
     # takes the scene (an order that depends on, say, the cell type).
     order: float | Callable[[Scene], float] = 1.0
     coarsens: bool = True  # its mesh can be made with every cell twice as large
+    cell_types: tuple[str, ...] = ()  # the mesh.cell_type values it takes (besides 'auto')
     pressure_inlet: bool = False  # takes fluid.inlet_pressure (a channel with an inlet)
     # The wall's underside faces a flat rigid floor (the last coordinate = 0) that it may
     # touch: wall.contact_gap holds it off (fsi.discretisation.walls.floor_contact).
@@ -167,6 +168,11 @@ class Device:
             if scene.sweep.parameter == key:
                 raise SceneError(f"scene key 'sweep.parameter' = {key!r} is not used by the "
                                  f"{self.name} device{self.why_fixed}")
+        kind = scene.mesh.cell_type
+        if kind != "auto" and self.reads("mesh.cell_type") and kind not in self.cell_types:
+            raise SceneError(f"scene key 'mesh.cell_type' = {kind!r} is not for "
+                             f"geometry.device = {self.name!r} (it takes 'auto', "
+                             f"{', '.join(map(repr, self.cell_types))})")
         if self.check is not None:
             self.check(scene)
 

@@ -8,14 +8,21 @@ import math
 
 from mpi4py import MPI
 
-from fsi.devices.base import Device, Domain, membrane_sections, size_factor
+from fsi.devices.base import Device, Domain, cell_type, membrane_sections, size_factor
 from fsi.devices.sizes import Cells, graded, lengths_in, size_at, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
-from geometry import ChannelDims, ChannelSizing, Marker, build_channel_2d
+from geometry import ChannelDims, ChannelSizing, Marker, build_channel_2d, build_channel_2d_quads
+from geometry.meshing import graded_fractions, subdivided
+from geometry.shallow3d import side_fractions
 
 ROLES = (Marker.FLUID, Marker.SOLID, Marker.INLET, Marker.OUTLET, Marker.WALL,
          Marker.INTERFACE, Marker.CLAMP, Marker.TOP)
+
+
+# Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): the graded
+# triangles every 2D measurement of the paper scene was made on.
+CELLS = "triangle"
 
 
 def channel_dims(scene: Scene, scales: Scales) -> tuple[ChannelDims, float, float]:
@@ -47,10 +54,46 @@ def channel_sizing(scene: Scene, scales: Scales) -> ChannelSizing:
     )
 
 
+def along_fractions(dims: ChannelDims, h: float, far: float, edge: float) -> list[list[float]]:
+    """Node fractions along the upstream channel, the membrane and the downstream channel,
+    each from its upstream end: `edge` at the membrane's clamped ends (and in the fluid beside
+    them), growing by 1.25 a cell to h over the membrane and to `far` along the channel."""
+    downstream = side_fractions(dims.Ld, far, edge) if dims.Ld > 0 else []
+    upstream = ([1.0 - f for f in side_fractions(dims.Lu, far, edge)[-2::-1]] + [1.0]
+                if dims.Lu > 0 else [])
+    return [upstream, graded_fractions(dims.L, h, edge), downstream]
+
+
+# The quadrilaterals' cells along the rigid channel grow to this many channel heights: its
+# Poiseuille flow is exact on Q2/Q1 columns of any length (the valve demo's flow at every
+# control pressure the same to 6 digits with cells growing to H / 2 and to H).
+QUAD_FAR = 1.0
+
+
+def _quad_plan(scene: Scene, dims: ChannelDims) -> tuple[list[list[float]], int, int]:
+    """The quadrilaterals' node fractions along the channel, layers across H and through t,
+    before mesh.refinement splits every cell: h = t / membrane_cells along the membrane's
+    middle, h / corner_factor at its clamped ends, QUAD_FAR H far along the rigid channel;
+    layers about h thick across H."""
+    m = scene.mesh
+    h = dims.t / m.membrane_cells
+    along = along_fractions(dims, h, QUAD_FAR * dims.H, h / m.corner_factor)
+    return along, math.ceil(dims.H / h - 1e-9), m.membrane_cells
+
+
 def cells(scene: Scene) -> Cells:
-    """build_channel_2d's triangles counted from its size fields (fsi.devices.sizes)."""
+    """build_channel_2d's triangles counted from its size fields (fsi.devices.sizes), or the
+    quadrilaterals of its plan."""
     unit = lengths_in(scene.geometry.H)
     dims, _, _ = channel_dims(scene, unit)
+    if cell_type(scene, CELLS) == "quadrilateral":
+        along, layers, through = _quad_plan(scene, dims)
+        n = 2**scene.mesh.refinement  # counted, not split: a refusal must come at once
+        columns = sum(len(f) for f in along) * n
+        edge = dims.t / scene.mesh.membrane_cells / scene.mesh.corner_factor / n
+        smallest = min(edge, dims.H / (layers * n), dims.t / (through * n))
+        return Cells(fluid=columns * layers * n, solid=len(along[1]) * n * through * n,
+                     kind="quadrilateral", smallest=smallest / (dims.Lu + dims.L + dims.Ld))
     s = channel_sizing(scene, unit)
     H, L, t = dims.H, dims.L, dims.t
     # Each corner grades from h_corner over corner_radius: a quarter disc in the membrane at
@@ -70,7 +113,13 @@ def cells(scene: Scene) -> Cells:
 
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     dims, up, down = channel_dims(scene, scales)
-    result = build_channel_2d(dims, channel_sizing(scene, scales), comm)
+    if cell_type(scene, CELLS) == "quadrilateral":
+        along, layers, through = _quad_plan(scene, dims)
+        k = scene.mesh.refinement  # every cell split 2**k times: nested meshes
+        result = build_channel_2d_quads(dims, [subdivided(f, k) for f in along], layers * 2**k,
+                                        through * 2**k, comm)
+    else:
+        result = build_channel_2d(dims, channel_sizing(scene, scales), comm)
     return Domain(DEVICE, dims, result, removed_upstream=up, removed_downstream=down)
 
 
@@ -80,7 +129,8 @@ DEVICE = Device(
             "upstream and Ld downstream (the paper's device, 2D plane strain)",
     build=build,
     geometry_keys=("H", "L", "t", "Lu", "Ld"),
-    mesh_keys=("corner_factor", "fluid_cells", "truncate", "rigid_length"),
+    mesh_keys=("corner_factor", "fluid_cells", "truncate", "rigid_length", "cell_type"),
+    cell_types=("triangle", "quadrilateral"),
     roles=ROLES,
     wall_models=("neo-hookean", "saint-venant-kirchhoff", "membrane", "beam", "rigid"),
     cells=cells,
@@ -90,5 +140,6 @@ DEVICE = Device(
     roof_bends="along",
     # Halving every cell of the paper scene (m1 f1 -> m2 -> m4 -> m8, corner factor 8):
     # max deflection and pressure drop both converge at 1.5 (docs/error_estimate.md).
+    # Quadrilaterals (membrane_cells 1, refinement 0-2): 1.41 and 1.49.
     order=1.5,
 )

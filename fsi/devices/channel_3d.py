@@ -10,14 +10,14 @@ from mpi4py import MPI
 
 from forms.contact import CONTACT_RAMP
 from fsi.devices.base import Device, Domain, cell_type, membrane_sections, size_factor
-from fsi.devices.channel import ROLES, channel_dims
+from fsi.devices.channel import ROLES, along_fractions, channel_dims
 from fsi.devices.sizes import TETS_PER_PRISM, Cells, graded, lengths_in, triangles
 from fsi.scene import Scene, SceneError
 from fsi.scene.physics import Scales
 from fsi.theory.rigid_channel import mortensen_factor
 from geometry import Marker, RoundedFloor, build_channel_3d, build_channel_3d_hex
-from geometry.meshing import graded_fractions, subdivided
-from geometry.shallow3d import cross_fractions, side_fractions
+from geometry.meshing import subdivided
+from geometry.shallow3d import cross_fractions
 
 # Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): graded
 # hexahedra (docs/channel_3d.md: the demo's bulge about 1 % low on 39k unknowns, where
@@ -43,11 +43,7 @@ def _hex_fractions(scene: Scene, dims, W: float) -> tuple[list[list[float]], lis
     m = scene.mesh
     h = min(dims.L, W) / m.plane_cells
     edge = h / m.edge_factor
-    downstream = side_fractions(dims.Ld, 2 * h, edge) if dims.Ld > 0 else []
-    upstream = ([1.0 - f for f in side_fractions(dims.Lu, 2 * h, edge)[-2::-1]] + [1.0]
-                if dims.Lu > 0 else [])
-    along = [upstream, graded_fractions(dims.L, h, edge), downstream]
-    return along, cross_fractions(W, h, edge, m.half_width)
+    return along_fractions(dims, h, 2 * h, edge), cross_fractions(W, h, edge, m.half_width)
 
 
 def rounded_floor(scene: Scene, scales: Scales) -> RoundedFloor | None:
@@ -144,6 +140,7 @@ DEVICE = Device(
     geometry_keys=("H", "L", "t", "W", "Lu", "Ld", "cross_section", "edge_depth"),
     mesh_keys=("fluid_cells", "plane_cells", "half_width", "truncate", "rigid_length",
                "cell_type", "edge_factor"),
+    cell_types=("hexahedron", "tetrahedron"),
     roles=ROLES + (Marker.SYMMETRY,),
     cells=cells,
     check=_check,

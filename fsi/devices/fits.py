@@ -50,16 +50,18 @@ log = logging.getLogger(__name__)
 
 
 # Nodes per cell of the P1 and P2 elements in a large mesh, from Euler's relation: a
-# triangulation has about C/2 vertices and 3C/2 edges; an extruded one of tetrahedra (three
-# per prism) C/6 vertices and 7C/6 edges; hexahedra C vertices, 3C edges, 3C faces, and one
-# interior node each.
-NODES = {"triangle": (0.5, 2.0), "tetrahedron": (1 / 6, 4 / 3), "hexahedron": (1.0, 8.0)}
+# triangulation has about C/2 vertices and 3C/2 edges; quadrilaterals C vertices, 2C edges
+# and an interior node each; an extruded one of tetrahedra (three per prism) C/6 vertices and
+# 7C/6 edges; hexahedra C vertices, 3C edges, 3C faces, and one interior node each.
+NODES = {"triangle": (0.5, 2.0), "quadrilateral": (1.0, 4.0), "tetrahedron": (1 / 6, 4 / 3),
+         "hexahedron": (1.0, 8.0)}
+DIMENSION = {"triangle": 2, "quadrilateral": 2, "tetrahedron": 3, "hexahedron": 3}
 
 
 def unknowns(scene: Scene, physics, cells) -> float:
     """Unknowns of the scene's solve on those cells, as fsi.discretisation lays them out."""
     p1, p2 = NODES[cells.kind]
-    vector = (2 if cells.kind == "triangle" else 3) * p2
+    vector = DIMENSION[cells.kind] * p2
     pi = p1 if wall_has_pressure(scene.wall.model) else 0.0
     if physics.wall in ("membrane", "beam"):  # on the fluid: v, p, u and one P2 scalar
         return cells.fluid * (2 * vector + p1 + p2)
@@ -99,7 +101,7 @@ class Estimate:
 def estimate(device, scene: Scene, solving: bool = True, ranks: int = 1) -> Estimate:
     cells = device.cells(scene)
     n = unknowns(scene, device.physics(scene), cells)
-    dim = 2 if cells.kind == "triangle" else 3
+    dim = DIMENSION[cells.kind]
     total = cells.fluid + cells.solid
     need = (ranks * PROCESS + n * BYTES_PER_UNKNOWN[dim, scene.solver.linear_solver]
             if solving else PROCESS + total * BYTES_PER_CELL)

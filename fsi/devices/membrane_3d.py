@@ -61,6 +61,7 @@ DEVICE = Device(
     # H is the length scale of the scaled units (and of min_gap).
     geometry_keys=("H", "L", "t", "W"),
     mesh_keys=("plane_cells", "cell_type", "edge_factor"),
+    cell_types=("hexahedron", "tetrahedron"),
     roles=(Marker.SOLID, Marker.INTERFACE, Marker.CLAMP, Marker.TOP),
     fluid=False,
     wall_models=("neo-hookean", "saint-venant-kirchhoff"),

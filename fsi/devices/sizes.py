@@ -23,7 +23,7 @@ class Cells:
 
     fluid: float
     solid: float
-    kind: str  # "triangle", "tetrahedron" or "hexahedron"
+    kind: str  # "triangle", "quadrilateral", "tetrahedron" or "hexahedron"
     smallest: float
 
 

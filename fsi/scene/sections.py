@@ -161,8 +161,10 @@ class Mesh:
     cell_type: str = param(
         "auto", "-", "membrane-3d and channel-3d: 'hexahedron' (structured Q2/Q1 hexahedra "
         "graded toward the clamped edges, mesh.edge_factor), 'tetrahedron' (P2/P1 on a uniform "
-        "triangulation extruded through t) or 'auto' (the device's own: hexahedra for both)",
-        one_of("auto", "hexahedron", "tetrahedron"),
+        "triangulation extruded through t) or 'auto' (the device's own: hexahedra for both); "
+        "channel: 'triangle' (graded P2/P1 triangles, its 'auto') or 'quadrilateral' "
+        "(structured Q2/Q1 columns, graded mesh.corner_factor times toward the clamps)",
+        one_of("auto", "hexahedron", "tetrahedron", "triangle", "quadrilateral"),
     )
     edge_factor: float = param(
         8.0, "-", "membrane-3d and channel-3d hexahedra, shallow-channel: plane cell size / "
