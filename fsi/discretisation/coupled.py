@@ -31,10 +31,6 @@ from geometry import Marker
 # Being homogeneous in u, the extension is unchanged by a constant factor, so it is weighted
 # down (solver.mesh_weight, 1e-9) until the kinematics dominate: the interface velocity it
 # leaves is of that order (measured on the Couette case: errors proportional to the weight).
-# Poisson ratio of the pseudo-solid laws. Measured on the paper scene: 0.3 needs 62 Newton
-# iterations (253 step cuts) from rest without flow, 0.45 needs 67 with flow; 0.2 needs 7 and
-# 5 and reaches the same external pressure before failing (docs/robustness.md).
-MESH_POISSON_RATIO = 0.2
 
 
 def build(domain, coefficients, physics, scales, scene) -> Discretisation:
@@ -119,11 +115,11 @@ def mesh_motion_rows(u, phi, msh, scene, domain, dx):
     area = fem.Constant(msh, PETSc.ScalarType(reference_cell_area(scene, domain)))
     weight = fem.Constant(msh, PETSc.ScalarType(scene.solver.mesh_weight))
     k = weight * area * mesh_motion.jacobian_stiffening(msh, area, scene.solver.stiffening)
-    law = scene.solver.mesh_motion
+    law, nu = scene.solver.mesh_motion, scene.solver.mesh_poisson_ratio
     if law == "hyperelastic":
-        return mesh_motion.hyperelastic(u, phi, k, MESH_POISSON_RATIO, dx)
+        return mesh_motion.hyperelastic(u, phi, k, nu, dx)
     if law == "elastic":
-        return mesh_motion.linear_elastic(u, phi, k, MESH_POISSON_RATIO, dx)
+        return mesh_motion.linear_elastic(u, phi, k, nu, dx)
     return mesh_motion.laplace(u, phi, k, dx)
 
 

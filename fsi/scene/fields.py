@@ -30,6 +30,10 @@ def contact_fraction(v):
     return None if 0 <= v < 0.5 else "must be in [0, 0.5) (a fraction of H; 0: no contact)"
 
 
+def pseudo_poisson(v):
+    return None if 0 <= v < 0.5 else "must be in [0, 0.5)"
+
+
 def poisson(v):
     return None if 0 < v <= 0.5 else "must be in (0, 0.5]"
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from fsi.scene.fields import (contact_fraction, fraction, non_negative, one_of, param, poisson,
-                              positive, section)
+                              positive, pseudo_poisson, section)
 
 
 @section
@@ -200,6 +200,14 @@ class Solver:
         "hyperelastic", "-", "fluid mesh extension: 'laplace', 'elastic' (linear pseudo-solid) or "
         "'hyperelastic' (neo-Hookean pseudo-solid, resists inversion near collapse)",
         one_of("laplace", "elastic", "hyperelastic"),
+    )
+    # Measured on the paper scene: 0.3 needs 62 Newton iterations (253 step cuts) from rest
+    # without flow, 0.45 needs 67 with flow; 0.2 needs 7 and 5 (docs/robustness.md). On the
+    # valve demo's quadrilaterals 0 carries the sweep through closure to 66 kPa, where 0.2
+    # pushes the squeezed columns sideways and stalls at 52.6 kPa (docs/valve.md).
+    mesh_poisson_ratio: float = param(
+        0.2, "-", "Poisson ratio of the 'elastic' and 'hyperelastic' mesh motions (0: a "
+        "squeezed cell does not push its neighbours sideways)", pseudo_poisson,
     )
     mesh_weight: float = param(
         1e-9, "-", "weight of the mesh-motion equations where they share rows with the "
