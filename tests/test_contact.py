@@ -15,6 +15,8 @@ from geometry import Marker
 
 H, L = 200e-6, 1e-3
 MPI_SELF = MPI.COMM_SELF
+# The valve demo on the channel's default triangles and mesh motion.
+TRIANGLES = {"mesh.cell_type": "triangle", "solver.mesh_poisson_ratio": 0.2}
 
 
 def _solid_alone(**overrides):
@@ -188,13 +190,13 @@ def test_valve_closes_and_its_closing_pressure_holds_on_a_finer_mesh(shared_tmp,
     """The valve sweep converges through closure on a coarse mesh and on the default one; the
     closing pressure agrees to 0.5 %; once closed the flow has fallen to a leakage, which the
     contact's lubrication flow bounds, and which the run says has no error estimate."""
-    from fsi.report.contact import UNCHECKED_LEAKAGE
+    from fsi.report.contact import UNCHECKED_LEAKAGE_QUADS
 
     coarse_run = run(_valve(**{"mesh.membrane_cells": 1}), shared_tmp / "coarse",
                      write_fields=False)
     fine = run(_valve(), shared_tmp / "fine", write_fields=False)
     said = [r.getMessage() for r in caplog.records]
-    assert said.count(UNCHECKED_LEAKAGE) == 2  # once a run
+    assert said.count(UNCHECKED_LEAKAGE_QUADS) == 2  # once a run
     for s in (coarse_run, fine):
         assert s["converged"] and s["closed"] is True
         assert s["closing_pressure"] is not None
@@ -442,9 +444,10 @@ def test_lubrication_flow_bounds_a_closed_valves_leakage():
 
 
 def test_valve_at_the_default_gap_says_its_leakage_is_unresolved(shared_tmp, caplog):
-    """The default 0.5 % gap on the default mesh closes, but its triangles squeezed into
-    the 1 um gap carry far more than the gap's lubrication flow: the run says so."""
-    s = run(_valve(**{"wall.contact_gap": 0.005, "solver.stiffening": 0.0,
+    """The default 0.5 % gap on the channel's default triangles closes, but the triangles
+    squeezed into the 1 um gap carry far more than the gap's lubrication flow: the run says
+    so."""
+    s = run(_valve(**TRIANGLES, **{"wall.contact_gap": 0.005, "solver.stiffening": 0.0,
                       "sweep.values": [0.0, 20e3, 22e3, 24e3]}),
             shared_tmp / "default_gap", write_fields=False)
     assert s["converged"] and s["closed"] is True

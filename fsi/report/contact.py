@@ -70,13 +70,14 @@ def unresolved_leakage(row: dict) -> str | None:
 UNCHECKED_LEAKAGE = (
     "the leakage through the closed valve has no error estimate, and it is the least resolved "
     "number of a valve: on demos/valve_2d.toml's mesh it is 1.5-2 times that of a mesh with "
-    "every cell halved (docs/valve.md); compare with mesh.refinement = 1, or mesh.cell_type = "
-    "'quadrilateral' (within about 6 % of its halved mesh)")
-# The same on quadrilaterals (measured on the demo's sweep: 4.5-7.1 % from 22 to 40 kPa).
+    "every cell halved (docs/valve.md); compare with mesh.refinement = 1, or the demo's "
+    "mesh.cell_type = 'quadrilateral' (within about 2 % of its halved mesh)")
+# The same on quadrilaterals (measured on the demo's sweep from 22 to 45 kPa: 1.2-2.3 %; with
+# the default mesh motion, Poisson ratio 0.2, 4.5-7.1 % from 22 to 40 kPa).
 UNCHECKED_LEAKAGE_QUADS = (
     "the leakage through the closed valve has no error estimate: on demos/valve_2d.toml's "
-    "sweep on quadrilaterals it is 4.5-7 % above that of a mesh with every cell halved "
-    "(docs/valve.md); compare with mesh.refinement = 1")
+    "quadrilaterals it is 1.2-2.3 % above that of a mesh with every cell halved (4.5-7 % with "
+    "solver.mesh_poisson_ratio = 0.2; docs/valve.md); compare with mesh.refinement = 1")
 
 
 def contact_length(disc: Discretisation, X, d) -> float:
