@@ -28,6 +28,10 @@ MESHES = [("coarse (membrane_cells 1)", {"mesh.membrane_cells": 1}),
 GAPS = [(0.005, 0.0), (0.005, 0.5), (0.01, 0.5), (0.02, 0.5), (0.03, 0.5)]
 SMOKE = {"mesh.membrane_cells": 1, "geometry.Lu": 2e-3, "geometry.Ld": 2e-3,
          "sweep.values": [0.0, 15e3, 21e3, 23e3, 30e3]}
+# The flow against a mesh with every cell halved, up to where that mesh goes (it stalls past
+# 45 kPa); the other runs without the demo's error estimate, which doubles a run.
+REFINED_TO = 45e3
+NO_ESTIMATE = {"solver.error_estimate": "off"}
 
 
 def fsi_run(out: Path, sets: dict, ranks: int = 1, demo: Path = DEMO) -> tuple[dict, float]:
@@ -54,6 +58,7 @@ def main(argv=None) -> int:
     base = SMOKE if args.smoke else {}  # every run on the smoke's coarse mesh and sweep
     s, wall = fsi_run(out / "demo", base)
     curve = [{"control_pressure_Pa": r["value"], "flow_rate_m2_s": r["flow_rate"],
+              "estimated_error_flow": r.get("error_flow_rate"),
               "min_gap_m": r["min_gap"], "contact_length_m": r.get("contact_length"),
               "contact_force_N_m": r.get("contact_force")} for r in s["sweep"]]
     # Lubrication through the contact, an estimate: Q = g^3 dp / (12 eta l) for the gap g
@@ -69,6 +74,20 @@ def main(argv=None) -> int:
     print(f"demo: converged {s['converged']}, closing pressure {s.get('closing_pressure')}, "
           f"solve {s['solve_time_s']:.1f} s")
 
+    # The flow on a mesh with every cell halved: how far from converged the demo's is.
+    if not args.smoke:
+        values = [r["control_pressure_Pa"] for r in curve if r["control_pressure_Pa"] <= REFINED_TO]
+        fine, _ = fsi_run(out / "refinement_1", {"mesh.refinement": 1, "sweep.values": values,
+                                                  **NO_ESTIMATE})
+        refined = {r["value"]: r["flow_rate"] for r in fine["sweep"]}
+        for row in curve:
+            q = refined.get(row["control_pressure_Pa"])
+            row["refined_flow_m2_s"] = q
+            row["vs_refined_percent"] = (None if q is None
+                                         else 100.0 * (row["flow_rate_m2_s"] - q) / q)
+        report["demo"]["refined_dofs"] = fine["dofs"]
+        report["demo"]["refined_solve_time_s"] = fine["solve_time_s"]
+
     # The same on two MPI ranks: every reported number alike.
     if not args.smoke:
         s2, _ = fsi_run(out / "demo_2_ranks", base, ranks=2)
@@ -81,7 +100,8 @@ def main(argv=None) -> int:
     # The closing pressure on three meshes, swept densely around it.
     conv = []
     for label, sets in MESHES[:2] if args.smoke else MESHES:
-        s, wall = fsi_run(out / label.split()[0], {"sweep.values": NEAR, **base, **sets})
+        s, wall = fsi_run(out / label.split()[0], {"sweep.values": NEAR, **base, **sets,
+                                                   **NO_ESTIMATE})
         conv.append({"mesh": label, "dofs": s["dofs"], "closing_pressure_Pa":
                      s.get("closing_pressure"), "converged": s["converged"],
                      "solve_time_s": s["solve_time_s"]})
@@ -97,7 +117,8 @@ def main(argv=None) -> int:
     gaps = []
     for gap, chi in GAPS[-1:] if args.smoke else GAPS:
         s, wall = fsi_run(out / f"gap_{gap}_chi_{chi}", {**base, "wall.contact_gap": gap,
-                                                         "solver.stiffening": chi})
+                                                         "solver.stiffening": chi,
+                                                         **NO_ESTIMATE})
         reached = s["sweep"][-1]["value"] if s["converged"] else s.get("last_converged")
         closing = s.get("closing_pressure")
         gaps.append({"contact_gap": gap, "stiffening": chi, "converged": s["converged"],
@@ -132,18 +153,25 @@ def write_docs(path: Path, report: dict) -> None:
            f"{demo['two_ranks_max_relative_difference']:.1e} (relative; solve "
            f"{demo['two_ranks_solve_time_s']:.1f} s)."
            if "two_ranks_max_relative_difference" in demo else ""),
-        "", "Closing curve:", "",
+        "", "Closing curve (the flow's estimated relative error from the run's coarse solve; "
+        + (f"refinement 1: every cell halved, {demo['refined_dofs']} dofs, solve "
+           f"{demo['refined_solve_time_s']:.0f} s, swept to {REFINED_TO:g} Pa):"
+           if "refined_dofs" in demo else "no refinement in the smoke run):"), "",
         table(demo["curve"], [("control_pressure_Pa", "control pressure (Pa)"),
                               ("flow_rate_m2_s", "flow rate (m^2/s)"),
+                              ("estimated_error_flow", "estimated error"),
+                              ("refined_flow_m2_s", "refinement 1"),
+                              ("vs_refined_percent", "vs refinement 1 (%)"),
                               ("min_gap_m", "min gap (m)"),
                               ("contact_length_m", "contact length (m)"),
                               ("contact_force_N_m", "contact force (N/m)")]),
-        "", "Closing pressure against the mesh (sweep 0 ... 25 kPa, dense around closure):", "",
+        "", "Closing pressure against the mesh (sweep 0 ... 25 kPa, dense around closure; no "
+        "error estimate):", "",
         table(report["closing_pressure_convergence"],
               [("mesh", "mesh"), ("dofs", "dofs"), ("closing_pressure_Pa", "closing pressure (Pa)"),
                ("vs_finest_percent", "vs the finest (%)"), ("solve_time_s", "solve s")]),
         "", "The contact gap (the demo's sweep to 3 times its closing pressure; "
-        "stiffening: solver.stiffening):", "",
+        "stiffening: solver.stiffening; no error estimate):", "",
         table(report["contact_gap"],
               [("contact_gap", "contact gap / H"), ("stiffening", "stiffening"),
                ("converged", "whole sweep"), ("reached_Pa", "reached (Pa)"),

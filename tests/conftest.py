@@ -59,10 +59,12 @@ def coarse(**overrides) -> scenes.Scene:
 
 
 def valve(**overrides) -> scenes.Scene:
-    """demos/valve_2d.toml with 2 mm rigid leads, swept densely around its closure."""
+    """demos/valve_2d.toml with 2 mm rigid leads, swept densely around its closure, without
+    its error estimate (which solves it again on a coarser mesh)."""
     near = [0.0, 16e3, 20e3, 21e3, 22e3, 22.5e3, 23e3, 24e3, 26e3]
     return scenes.apply_overrides(scenes.load(ROOT / "demos" / "valve_2d.toml"), {
-        "geometry.Lu": 2e-3, "geometry.Ld": 2e-3, "sweep.values": near, **overrides})
+        "geometry.Lu": 2e-3, "geometry.Ld": 2e-3, "sweep.values": near,
+        "solver.error_estimate": "off", **overrides})
 
 
 @pytest.fixture

@@ -66,8 +66,9 @@ def along_fractions(dims: ChannelDims, h: float, far: float, edge: float) -> lis
 
 # The quadrilaterals' cells along the rigid channel grow to this many channel heights: its
 # Poiseuille flow is exact on Q2/Q1 columns of any length (the valve demo's flow at every
-# control pressure the same to 6 digits with cells growing to H / 2 and to H).
-QUAD_FAR = 1.0
+# control pressure identical in sweep.csv, 11 digits, with cells growing to H and to 10 H:
+# 30.9k and 16.7k dofs, 37 s and 23 s of solve).
+QUAD_FAR = 10.0
 
 
 def _quad_plan(scene: Scene, dims: ChannelDims) -> tuple[list[list[float]], int, int]:
