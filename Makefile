@@ -97,7 +97,7 @@ valve-step: setup
 	$(ENV) python benchmarks/valve_step.py --out results/valve_step
 
 # The 2D valve: closing curve, closing pressure on three meshes, the default contact gap's
-# reach; regenerates docs/valve.md. About 5 minutes.
+# reach, the flow against a halved mesh; regenerates docs/valve.md. About 8 minutes.
 valve: setup
 	$(ENV) python benchmarks/valve.py --out results/valve --docs docs/valve.md
 
