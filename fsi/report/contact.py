@@ -65,13 +65,13 @@ def unresolved_leakage(row: dict) -> str | None:
             "under the wall; docs/valve.md)")
 
 
-# Said after a 2D valve's run that closed without an error estimate (measured on the demo's
-# mesh: its coarse mesh stops before closure, so no estimate is made there).
+# Said after a 2D valve's run on triangles that closed without an error estimate (measured on
+# the valve demo's sweep on triangles, whose coarse mesh stops before closure).
 UNCHECKED_LEAKAGE = (
     "the leakage through the closed valve has no error estimate, and it is the least resolved "
-    "number of a valve: on demos/valve_2d.toml's mesh it is 1.5-2 times that of a mesh with "
-    "every cell halved (docs/valve.md); compare with mesh.refinement = 1, or the demo's "
-    "mesh.cell_type = 'quadrilateral' (within about 2 % of its halved mesh)")
+    "number of a valve: on demos/valve_2d.toml's sweep on triangles it is 1.5-2 times that of "
+    "a mesh with every cell halved (docs/valve.md); compare with mesh.refinement = 1, or the "
+    "demo's mesh.cell_type = 'quadrilateral' (within about 2 % of its halved mesh)")
 # The same on quadrilaterals (measured on the demo's sweep from 22 to 45 kPa: 1.2-2.3 %; with
 # the default mesh motion, Poisson ratio 0.2, 4.5-7.1 % from 22 to 40 kPa).
 UNCHECKED_LEAKAGE_QUADS = (
