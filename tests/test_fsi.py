@@ -118,3 +118,14 @@ def test_default_demo_mesh_is_within_0_2_percent():
     d0, d1 = (observables(solve(demo.with_value("mesh.refinement", k)).disc)["max_deflection"]
               for k in (0, 1))
     assert 2 * abs(d1 - d0) / d1 < 2e-3
+
+
+def test_mesh_poisson_ratio_moves_the_mesh_not_the_answer():
+    """solver.mesh_poisson_ratio reaches the pseudo-solid: the fluid mesh moves differently
+    (least det F 0.439 at 0 against 0.459 at 0.2, measured), while the deflection and pressure
+    drop agree to the discretisation's noise (measured 2.6e-6 and 2.1e-5)."""
+    a, b = (observables(solve(coarse(**{"solver.mesh_poisson_ratio": nu})).disc)
+            for nu in (0.0, 0.2))
+    assert abs(a["min_mesh_jacobian"] - b["min_mesh_jacobian"]) > 0.01 * b["min_mesh_jacobian"]
+    for key in ("max_deflection", "pressure_drop"):
+        assert a[key] == pytest.approx(b[key], rel=1e-4), key

@@ -71,15 +71,16 @@ def along_fractions(dims: ChannelDims, h: float, far: float, edge: float) -> lis
 QUAD_FAR = 10.0
 
 
-def _quad_plan(scene: Scene, dims: ChannelDims) -> tuple[list[list[float]], int, int]:
+def _quad_plan(scene: Scene, dims: ChannelDims) -> tuple[list[list[float]], int, int, float]:
     """The quadrilaterals' node fractions along the channel, layers across H and through t,
-    before mesh.refinement splits every cell: h = t / membrane_cells along the membrane's
-    middle, h / corner_factor at its clamped ends, QUAD_FAR H far along the rigid channel;
-    layers about h thick across H."""
+    and the clamps' cell length, before mesh.refinement splits every cell: h = t /
+    membrane_cells along the membrane's middle, h / corner_factor at its clamped ends,
+    QUAD_FAR H far along the rigid channel; layers about h thick across H."""
     m = scene.mesh
     h = dims.t / m.membrane_cells
-    along = along_fractions(dims, h, QUAD_FAR * dims.H, h / m.corner_factor)
-    return along, math.ceil(dims.H / h - 1e-9), m.membrane_cells
+    edge = h / m.corner_factor
+    along = along_fractions(dims, h, QUAD_FAR * dims.H, edge)
+    return along, math.ceil(dims.H / h - 1e-9), m.membrane_cells, edge
 
 
 def cells(scene: Scene) -> Cells:
@@ -88,11 +89,10 @@ def cells(scene: Scene) -> Cells:
     unit = lengths_in(scene.geometry.H)
     dims, _, _ = channel_dims(scene, unit)
     if cell_type(scene, CELLS) == "quadrilateral":
-        along, layers, through = _quad_plan(scene, dims)
+        along, layers, through, edge = _quad_plan(scene, dims)
         n = 2**scene.mesh.refinement  # counted, not split: a refusal must come at once
         columns = sum(len(f) for f in along) * n
-        edge = dims.t / scene.mesh.membrane_cells / scene.mesh.corner_factor / n
-        smallest = min(edge, dims.H / (layers * n), dims.t / (through * n))
+        smallest = min(edge, dims.H / layers, dims.t / through) / n
         return Cells(fluid=columns * layers * n, solid=len(along[1]) * n * through * n,
                      kind="quadrilateral", smallest=smallest / (dims.Lu + dims.L + dims.Ld))
     s = channel_sizing(scene, unit)
@@ -115,7 +115,7 @@ def cells(scene: Scene) -> Cells:
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     dims, up, down = channel_dims(scene, scales)
     if cell_type(scene, CELLS) == "quadrilateral":
-        along, layers, through = _quad_plan(scene, dims)
+        along, layers, through, _ = _quad_plan(scene, dims)
         k = scene.mesh.refinement  # every cell split 2**k times: nested meshes
         result = build_channel_2d_quads(dims, [subdivided(f, k) for f in along], layers * 2**k,
                                         through * 2**k, comm)
