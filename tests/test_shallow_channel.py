@@ -194,14 +194,20 @@ def test_estimate_command():
 
 
 def _iterations_at(sc, k: int, **options):
-    """(Newton iterations of value k, observables at the end) of a solve of scene `sc`."""
+    """(Newton iterations of value k, Jacobians assembled up to it, observables at the end) of
+    a solve of scene `sc`."""
     from fsi.report.observables import observables
     from fsi.solve.solver import build, solve_scene
 
     solver = build(sc)
-    its = []
-    solve_scene(solver, lambda v, r, n: its.append(n), **options)
-    return its[k], observables(solver.disc)
+    its, jacobians = [], []
+
+    def kept(v, r, n):
+        its.append(n)
+        jacobians.append(solver.problem.jacobians)
+
+    solve_scene(solver, kept, **options)
+    return its[k], jacobians[k], observables(solver.disc)
 
 
 def _same_state(a: dict, b: dict) -> None:
@@ -209,15 +215,19 @@ def _same_state(a: dict, b: dict) -> None:
         assert a[q] == pytest.approx(b[q], rel=1e-8)
 
 
-def test_reduced_model_first_guess_saves_newton_iterations():
+def test_reduced_model_first_guess_saves_factorisations():
     """Newton from the reduced model's state reaches the state Newton from rest reaches (to
-    the solver's tolerance) in fewer iterations, by the same convergence test."""
+    the solver's tolerance) with fewer Jacobians assembled and factorised, by the same
+    convergence test (a carried state's Newton keeps its Jacobian while it converges fast, so
+    its iterations are not the cost)."""
     from fsi.reduced.guess import filler
 
     sc = demo(**{**COARSE, "fluid.inlet_velocity": 1.2e-5})
-    rest_its, rest = _iterations_at(sc, 0)
-    guess_its, guess = _iterations_at(sc, 0, initial=filler(sc, model.solve(sc)))
-    assert guess_its < rest_its
+    _, rest_jacobians, rest = _iterations_at(sc, 0)
+    guess_its, guess_jacobians, guess = _iterations_at(sc, 0,
+                                                       initial=filler(sc, model.solve(sc)))
+    assert guess_jacobians < rest_jacobians
+    assert guess_jacobians < guess_its  # the kept Jacobian's iterations
     _same_state(guess, rest)
 
 
@@ -229,8 +239,8 @@ def test_reduced_model_predicts_a_sweeps_first_step():
 
     sc = demo(**{**COARSE, "mesh.length_cells": 4, "sweep.parameter": "fluid.inlet_velocity",
                  "sweep.values": [3e-6, 1.2e-5]})
-    last_its, last = _iterations_at(sc, 1)
-    reduced_its, reduced = _iterations_at(sc, 1, predictor=sweep_predictor(sc))
+    last_its, _, last = _iterations_at(sc, 1)
+    reduced_its, _, reduced = _iterations_at(sc, 1, predictor=sweep_predictor(sc))
     assert reduced_its < last_its
     _same_state(reduced, last)
 

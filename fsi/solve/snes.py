@@ -170,6 +170,7 @@ class NonlinearProblem:
         self.assembly_time = 0.0
         self.newton_time = 0.0  # inside SNES: assembly, linear solves, step checks
         self.step_cuts = 0
+        self.jacobians = 0  # Jacobians assembled (a factorisation each, with LU)
         self._steps = []  # this solve's (residual norm, whether the step was cut) per step
         self.stalled = False  # the last solve stopped, stalled (STALL_STEPS)
 
@@ -270,6 +271,7 @@ class NonlinearProblem:
                 self._kept_from = norm
                 return  # A unchanged: PETSc keeps its factorisation too
         self._age, self._kept_from = 0, None
+        self.jacobians += 1
         t0 = PETSc.Log.getTime()
         A.zeroEntries()
         fem_petsc.assemble_matrix(A, self.a, bcs=self.bcs)

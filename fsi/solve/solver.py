@@ -272,6 +272,14 @@ def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None
 
 
 CARRIED_MAX_ITERATIONS = 10
+# Newton from a carried state keeps its Jacobian (and the factorisation) for up to this many
+# iterations while each one reduces the residual at least tenfold (fsi.solve.snes.STALE): near
+# the solution a kept factorisation's step costs a residual and a back-solve. Measured on the
+# wide 3D membrane's demo mesh (87k dofs, its coarse solve's state carried): 5 iterations and
+# 14.7 s of fine solve where a fresh Jacobian at every one took 4 and 24.6 s, the deflection
+# alike to 1e-13. Not from rest: the load ramp's steps need fresh Jacobians (the coarse solve
+# took 22.8 s instead of 7.3).
+CARRIED_JACOBIAN_REUSE = 10
 
 
 def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport | None:
@@ -295,9 +303,12 @@ def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport
     # A good start converges in a few iterations; one that needs more is left for the ramp.
     problem.set_tolerances(rtol=0.0, atol=atol,
                            max_it=min(s.max_iterations, CARRIED_MAX_ITERATIONS))
+    # A user's own snes_lag_jacobian stays theirs.
+    problem.jacobian_lag = 1 if "snes_lag_jacobian" in s.petsc else CARRIED_JACOBIAN_REUSE
     try:
         report = system.solve()
     finally:
+        problem.jacobian_lag = 1
         problem.set_tolerances(rtol=s.rtol, atol=s.atol, max_it=s.max_iterations)
     if report.converged and system.state_is_valid():
         return report
