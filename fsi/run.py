@@ -126,6 +126,9 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
                                         last[f"displacement_{name}_y"]]
                for name in solver.disc.domain.probes if f"displacement_{name}_x" in last},
             "newton_iterations": totals["iterations"],
+            # Jacobians assembled (with a direct solver, a factorisation each): what Newton's
+            # kept Jacobians save shows here, not in its iterations.
+            "jacobians": sum(sv.problem.jacobians for sv in solvers),
             "dofs": solver.dofs,
             "dimension": solver.disc.mesh.mesh.geometry.dim,
             "wall_time_s": time.perf_counter() - t_start,

@@ -73,7 +73,7 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     results.write_text("scene.toml", scene_toml(scene.to_dict()))
     solver = build(scene, comm)
     disc = solver.disc
-    totals = {"solve": 0.0, "output": 0.0, "iterations": 0}  # this process's
+    totals = {"solve": 0.0, "output": 0.0, "iterations": 0, "jacobians": 0}  # this process's
     before = dict.fromkeys(totals, 0)  # the run's before the checkpoint it resumed from
     T = disc.scales.time
     if resume:
@@ -96,7 +96,7 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         return {k: before.get(k, 0) + now.get(k, v) for k, v in totals.items()}
 
     def summary(status: str, **extra) -> dict:
-        last, run = rows[-1], run_totals()
+        last, run = rows[-1], run_totals(jacobians=solver.problem.jacobians)
         return {
             "status": status,
             "converged": status == "done",
@@ -113,6 +113,7 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                          if p is not None},
             "newton_iterations": run["iterations"],
             "mean_newton_iterations": run["iterations"] / max(1, len(rows) - 1),
+            "jacobians": run["jacobians"],  # assembled (a factorisation each, direct solver)
             "dofs": solver.dofs,
             "dimension": disc.mesh.mesh.geometry.dim,
             "physics": disc.physics.label,
@@ -140,7 +141,8 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             series.write(t)
         if scene.time.checkpoint_every and clock.steps % scene.time.checkpoint_every == 0:
             solved = totals["solve"] + time.perf_counter() - integrating[0] - totals["output"]
-            checkpoint.save(out_dir, disc, clock, rows, run_totals(solve=solved))
+            now = run_totals(solve=solved, jacobians=solver.problem.jacobians)
+            checkpoint.save(out_dir, disc, clock, rows, now)
         if t >= next_log[0] - 1e-12 * scene.time.end:
             next_log[0] += LOG_EVERY * scene.time.end
             shown = {k: rows[-1][k] for k in ("displacement_A_y", "lift", "max_deflection",

@@ -101,8 +101,8 @@ def test_auto_estimate_follows_its_cost_rule():
 
 def test_3d_estimate_is_solved_first_and_starts_the_fine_solve(shared_tmp):
     """A single 3D solve with an estimate solves the coarse mesh first and the fine mesh from
-    its solution: fewer Newton iterations than from rest, the same answer, and the estimate
-    that the two meshes' own solves give; 1 and 2 ranks."""
+    its solution: fewer Newton iterations and Jacobians than from rest, the same answer, and
+    the estimate that the two meshes' own solves give; 1 and 2 ranks."""
     from fsi.accuracy.estimate import coarser
     from fsi.devices import device_for
 
@@ -115,6 +115,8 @@ def test_3d_estimate_is_solved_first_and_starts_the_fine_solve(shared_tmp):
     fine = build(alone)
     solve_scene(fine, lambda v, r, k: its.append(k))
     assert summary["newton_iterations"] < its[0]
+    # ... and from a carried state Newton keeps its Jacobian while it converges fast.
+    assert summary["jacobians"] < min(summary["newton_iterations"], fine.problem.jacobians)
     q = observables_of(fine)["max_deflection"]
     assert summary["max_deflection"] == pytest.approx(q, rel=1e-8)
     q_2h = observables_of(solved(coarser(alone, device_for(alone))[0]))["max_deflection"]

@@ -314,8 +314,10 @@ def test_resume_reproduces_an_uninterrupted_run(shared_tmp, monkeypatch):
     for key in ("displacement_A_x", "displacement_A_y"):
         assert resumed[key] == pytest.approx(whole[key], rel=1e-10, abs=1e-16)
     # The summary's cost is the whole run's: its Newton iterations are the uninterrupted
-    # run's, its solve time more than what the checkpoint had counted.
+    # run's, its Jacobians at least theirs (a resumed Newton starts with a fresh one), its
+    # solve time more than what the checkpoint had counted.
     assert resumed["newton_iterations"] == whole["newton_iterations"]
+    assert resumed["jacobians"] >= whole["jacobians"] > at_checkpoint["jacobians"] > 0
     assert resumed["solve_time_s"] > at_checkpoint["solve"] > 0
     a = (shared_tmp / "whole" / "timeseries.csv").read_text().splitlines()
     b = (out / "timeseries.csv").read_text().splitlines()
@@ -410,6 +412,7 @@ def test_jacobian_reuse_saves_assemblies_not_accuracy(shared_tmp, assemblies):
         out[reuse] = (run(s, shared_tmp / f"reuse_{reuse}", write_fields=False), count["n"])
     (fresh, n_fresh), (reused, n_reused) = out[1], out[3]
     assert n_reused < n_fresh and reused["newton_iterations"] >= fresh["newton_iterations"]
+    assert (fresh["jacobians"], reused["jacobians"]) == (n_fresh, n_reused)  # as summarised
     for key in ("displacement_A_x", "displacement_A_y"):
         assert reused[key] == pytest.approx(fresh[key], rel=1e-6)
     # The user's own PETSc lag replaces it: PETSc's lag of 1 assembles as often as reuse 1.
