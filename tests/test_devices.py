@@ -6,6 +6,7 @@ import pytest
 from mpi4py import MPI
 
 from fsi import scene as scenes
+from fsi.accuracy.estimate import coarser
 from fsi.devices import DEVICES, device_for
 
 from conftest import ROOT
@@ -83,6 +84,19 @@ def test_a_mesh_key_the_device_does_not_read_is_named(caplog):
         device_for(scenes.apply_overrides(base, {"mesh.plane_cells": 7}))
     said = [r.getMessage() for r in caplog.records if "not used by" in r.getMessage()]
     assert said == ["mesh.plane_cells = 7: not used by the channel device, no effect"]
+    # A key the device reads on one cell type and not on another: named with why, and not
+    # halved (nor its parity asked) for the error estimate's coarser mesh.
+    caplog.clear()
+    quads = scenes.apply_overrides(base, {"mesh.cell_type": "quadrilateral",
+                                          "mesh.fluid_cells": 3})
+    with caplog.at_level(logging.WARNING):
+        device = device_for(quads)
+    said = [r.getMessage() for r in caplog.records if "not used by" in r.getMessage()]
+    assert len(said) == 1 and said[0].startswith(
+        "mesh.fluid_cells = 3: not used by the channel device (its quadrilaterals' layers")
+    coarse, why = coarser(quads, device)
+    assert why == "" and coarse.mesh.fluid_cells == 3
+    assert coarse.mesh.membrane_cells == quads.mesh.membrane_cells // 2
     caplog.clear()
     with caplog.at_level(logging.WARNING):
         for demo in sorted((ROOT / "demos").glob("*.toml")):

@@ -52,7 +52,7 @@ def coarser(scene: Scene, device: Device) -> tuple[Scene | None, str]:
         return None, f"the {device.name} device's mesh is fixed (no coarser mesh to compare)"
     if m.refinement > 0:
         return apply_overrides(scene, {"mesh.refinement": m.refinement - 1}), ""
-    counts = [k for k in CELL_COUNTS if device.reads(f"mesh.{k}")]
+    counts = [k for k in CELL_COUNTS if device.reads(f"mesh.{k}", scene)]
     odd = [k for k in counts if getattr(m, k) % 2]
     if odd:
         k = odd[0]
@@ -76,7 +76,7 @@ def runnable_coarser(scene: Scene, device: Device) -> tuple[Scene | None, str]:
 def mesh_settings(scene: Scene, device: Device) -> dict:
     """The mesh keys that set the scene's cell sizes, with their values."""
     keys = ["mesh.refinement"] + [f"mesh.{c}" for c in CELL_COUNTS]
-    return {k: scene.get(k) for k in keys if device.reads(k)}
+    return {k: scene.get(k) for k in keys if device.reads(k, scene)}
 
 
 # A quantity below this fraction of its natural size (the length, stress, flux and force

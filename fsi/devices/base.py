@@ -62,6 +62,15 @@ def channel_conditions(W, result: MeshResult, coefficients, domain: Domain, scen
     return bcs
 
 
+def _warn_unread(device: str, mesh: Mesh, keys: list[str], why: str = "") -> None:
+    """Name the mesh keys given that the device does not read, once a run."""
+    unread = tuple(f"mesh.{k} = {getattr(mesh, k)!r}" for k in keys)
+    if unread and (device, unread) not in _WARNED:
+        _WARNED.add((device, unread))
+        log.warning("%s: not used by the %s device%s, no effect", ", ".join(unread), device,
+                    why)
+
+
 @dataclass(frozen=True)
 class Device:
     name: str  # geometry.device
@@ -71,6 +80,9 @@ class Device:
     geometry_keys: tuple[str, ...]  # the geometry.* keys it reads; others stay at their defaults
     mesh_keys: tuple[str, ...]  # the mesh.* keys it reads (besides COMMON_MESH_KEYS)
     roles: tuple[Marker, ...]  # the boundary roles (tags) its meshes carry
+    # unread(scene) -> {mesh key: why}: keys of mesh_keys that this scene's mesh does not read
+    # (a cell type that does without them), warned of as the keys it never reads are.
+    unread: Optional[Callable[[Scene], dict[str, str]]] = None
     fluid: bool = True  # has a fluid (False: a solid alone, no flow allowed)
     wall_models: tuple[str, ...] = SOLID_WALLS
     profile: bool = True  # observables: the membrane's profile, max deflection and gap
@@ -114,15 +126,19 @@ class Device:
     def scales(self, scene: Scene, physics: Physics) -> Scales:
         return choose_scales(scene, physics, self.length_scale(scene))
 
-    def reads(self, key: str) -> bool:
+    def reads(self, key: str, scene: Scene | None = None) -> bool:
         """Whether a geometry.* or mesh.* key means anything to this device (keys of the
-        other sections always do)."""
+        other sections always do); with `scene`, to that scene's mesh (`unread`)."""
         section, _, name = key.partition(".")
         if section == "geometry":
             return name == "device" or name in self.geometry_keys
         if section == "mesh":
-            return name in COMMON_MESH_KEYS + self.mesh_keys
+            return name in COMMON_MESH_KEYS + self.mesh_keys and (
+                scene is None or name not in self.unread_by(scene))
         return True
+
+    def unread_by(self, scene: Scene) -> dict[str, str]:
+        return self.unread(scene) if self.unread is not None else {}
 
     def accept(self, scene: Scene) -> None:
         """Raise SceneError (one line, naming the key and value) where the scene asks this
@@ -150,13 +166,12 @@ class Device:
         # Geometry keys it does not read are refused (a silent no-op otherwise). Mesh keys
         # are shared settings that scripts set across devices: those it does not read are
         # named in a warning (once a run), not refused.
-        unread = tuple(f"mesh.{f.name} = {getattr(scene.mesh, f.name)!r}"
-                       for f in dataclasses.fields(Mesh) if not self.reads(f"mesh.{f.name}")
-                       and getattr(scene.mesh, f.name) != getattr(Mesh(), f.name))
-        if unread and (self.name, unread) not in _WARNED:
-            _WARNED.add((self.name, unread))
-            log.warning("%s: not used by the %s device, no effect", ", ".join(unread),
-                        self.name)
+        changed = [f.name for f in dataclasses.fields(Mesh)
+                 if getattr(scene.mesh, f.name) != getattr(Mesh(), f.name)]
+        _warn_unread(self.name, scene.mesh, [k for k in changed if not self.reads(f"mesh.{k}")])
+        why = self.unread_by(scene)
+        for k in (k for k in changed if k in why):
+            _warn_unread(self.name, scene.mesh, [k], f" ({why[k]})")
         given, default = scene.geometry, Geometry()
         for f in dataclasses.fields(Geometry):
             key = f"geometry.{f.name}"

@@ -131,6 +131,9 @@ DEVICE = Device(
     build=build,
     geometry_keys=("H", "L", "t", "Lu", "Ld"),
     mesh_keys=("corner_factor", "fluid_cells", "truncate", "rigid_length", "cell_type"),
+    unread=lambda scene: ({"fluid_cells": "its quadrilaterals' layers across H are about "
+                                          "t / mesh.membrane_cells thick"}
+                          if cell_type(scene, CELLS) == "quadrilateral" else {}),
     cell_types=("triangle", "quadrilateral"),
     roles=ROLES,
     wall_models=("neo-hookean", "saint-venant-kirchhoff", "membrane", "beam", "rigid"),

@@ -148,7 +148,8 @@ class Mesh:
     )
     fluid_cells: int = param(2, "-", "cells across the channel height far from the membrane "
                              "(channel-3d, shallow-channel: layers across the height, "
-                             "everywhere)", positive)
+                             "everywhere; not read by the 2D channel's quadrilaterals)",
+                             positive)
     plane_cells: int = param(16, "-", "membrane-3d and channel-3d: cells along the membrane's "
                              "shorter side, in its plane (membrane_cells is the number of "
                              "layers through t); channel-3d's ends have cells twice as large; "
