@@ -71,7 +71,7 @@ def measure(overrides: dict, repeats: int, scene_file: Path = SCENE, metric: str
     tiny = {"mesh.membrane_cells": 1, "mesh.fluid_cells": 1, "mesh.refinement": 0,
             "mesh.plane_cells": 3}
     device = device_for(scene)
-    warm = {**overrides, **{k: v for k, v in tiny.items() if device.reads(k)}}
+    warm = {**overrides, **{k: v for k, v in tiny.items() if device.reads(k, scene)}}
     t0 = time.perf_counter()
     solve_scene(build(scenes.apply_overrides(scene, warm)))
     first = time.perf_counter() - t0

@@ -167,7 +167,7 @@ class Device:
         # are shared settings that scripts set across devices: those it does not read are
         # named in a warning (once a run), not refused.
         changed = [f.name for f in dataclasses.fields(Mesh)
-                 if getattr(scene.mesh, f.name) != getattr(Mesh(), f.name)]
+                   if getattr(scene.mesh, f.name) != getattr(Mesh(), f.name)]
         _warn_unread(self.name, scene.mesh, [k for k in changed if not self.reads(f"mesh.{k}")])
         why = self.unread_by(scene)
         for k in (k for k in changed if k in why):
