@@ -278,7 +278,8 @@ CARRIED_MAX_ITERATIONS = 10
 # wide 3D membrane's demo mesh (87k dofs, its coarse solve's state carried): 5 iterations and
 # 14.7 s of fine solve where a fresh Jacobian at every one took 4 and 24.6 s, the deflection
 # alike to 1e-13. Not from rest: the load ramp's steps need fresh Jacobians (the coarse solve
-# took 22.8 s instead of 7.3).
+# took 22.8 s instead of 7.3); nor in a sweep's steps: the 3D valve demo's with a lag of 10 took
+# 682 iterations, 309 Jacobians and 815 s of solve against 170, 170 and 406 s (docs/valve.md).
 CARRIED_JACOBIAN_REUSE = 10
 
 
