@@ -269,10 +269,27 @@ def contact_hint(disc) -> str:
     gap = disc.domain.dims.H - max_deflection(*membrane_profile(disc)) / disc.scales.length
     if gap > 3.0 * disc.contact.touching:
         return ""
-    return (f" The wall was at the floor: the fluid cells squeezed into the contact gap limit "
-            f"how far a valve goes; a larger wall.contact_gap carries it further (now "
-            f"{disc.contact.gap / disc.domain.dims.H:g}; demos/valve_2d.toml's 0.03 with "
-            "solver.stiffening = 0.5 reaches 3 times its closing pressure, docs/valve.md).")
+    return " The wall was at the floor: " + gap_advice(disc.contact.gap / disc.domain.dims.H)
+
+
+# From this contact gap (a fraction of H) on, a larger one no longer carries the 2D valve demo
+# further: 3 % and 5 % stop at 82.2 and 83.1 kPa, and with a 3.9 times softer wall at 20.9 and
+# 21.1 kPa (docs/valve.md).
+GAP_THAT_HELPS = 0.03
+
+
+def gap_advice(fraction: float) -> str:
+    """contact_hint's advice at a contact gap of `fraction` of H."""
+    if fraction < GAP_THAT_HELPS:
+        return (f"the fluid cells squeezed into the contact gap limit how far a valve goes; a "
+                f"larger wall.contact_gap carries it further (now {fraction:g}; "
+                "demos/valve_2d.toml's 0.03 with solver.stiffening = 0.5 reaches 3 times its "
+                "closing pressure, docs/valve.md).")
+    return (f"at this contact gap ({fraction:g} of H) a larger one no longer carries a valve "
+            "further: the wall's cells at its clamped corners and the fluid's in the gap stop "
+            "it at a control pressure that grows with the wall's stiffness (the valve demo at "
+            "about 0.042 E: 3.8 times its closing pressure, 2.1 times with a 3.9 times softer "
+            "wall; docs/valve.md).")
 
 
 def first_guess(scene: Scene, block: dict | None = None):

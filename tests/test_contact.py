@@ -105,6 +105,15 @@ def test_contact_in_3d_holds_the_gap_and_balances_the_load(comm):
     assert abs(obs["contact_force"] + clamps - load_total) <= 5e-3 * load_total
 
 
+def test_a_stopped_valve_is_offered_a_larger_gap_only_where_one_helps():
+    from fsi.run import GAP_THAT_HELPS, gap_advice
+
+    assert "a larger wall.contact_gap carries it further (now 0.005" in gap_advice(0.005)
+    for fraction in (GAP_THAT_HELPS, 0.05):
+        said = gap_advice(fraction)
+        assert "no longer carries" in said and "carries it further" not in said
+
+
 def test_contact_length_of_a_parabolic_gap():
     """The P2 profile's quadratics are solved for where the gap crosses: exact on a parabola."""
     from types import SimpleNamespace as NS
