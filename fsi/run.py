@@ -286,10 +286,10 @@ def gap_advice(fraction: float) -> str:
                 "demos/valve_2d.toml's 0.03 with solver.stiffening = 0.5 reaches 3 times its "
                 "closing pressure, docs/valve.md).")
     return (f"at this contact gap ({fraction:g} of H) a larger one no longer carries a valve "
-            "further: the wall's cells at its clamped corners and the fluid's in the gap stop "
-            "it at a control pressure that grows with the wall's stiffness (the valve demo at "
-            "about 0.042 E: 3.8 times its closing pressure, 2.1 times with a 3.9 times softer "
-            "wall; docs/valve.md).")
+            "further, as measured on the 2D valve demo: there the wall's cells at its clamped "
+            "corners and the fluid's in the gap stop it at a control pressure of about 0.042 "
+            "times the wall's Young's modulus (3.8 times its closing pressure, 2.1 times with "
+            "a 3.9 times softer wall; docs/valve.md).")
 
 
 def first_guess(scene: Scene, block: dict | None = None):
