@@ -79,8 +79,9 @@ def test_mesh_weight_sets_the_interface_error():
     assert errors[0] / errors[1] == pytest.approx(100, rel=0.1)
 
 
-def _scalar_problem(residual, **kw):
-    """(u, problem) of a tiny residual(u, v) on P1 functions over a 1D mesh."""
+def _scalar_problem(residual, cells: int = 2, **kw):
+    """(u, problem) of a tiny residual(u, v) on P1 functions over a 1D mesh of `cells` cells
+    a rank."""
     import ufl
     from dolfinx import fem, mesh
     from mpi4py import MPI
@@ -88,7 +89,7 @@ def _scalar_problem(residual, **kw):
     from fsi.solve.snes import NonlinearProblem
 
     comm = MPI.COMM_WORLD
-    V = fem.functionspace(mesh.create_unit_interval(comm, 2 * comm.size), ("Lagrange", 1))
+    V = fem.functionspace(mesh.create_unit_interval(comm, cells * comm.size), ("Lagrange", 1))
     u, v = fem.Function(V), ufl.TestFunction(V)
     problem = NonlinearProblem(residual(u, v) * ufl.dx, u, [], f"tiny{id(u)}_", **kw)
     problem.set_tolerances(rtol=1e-10, atol=1e-12, max_it=50)
@@ -102,14 +103,16 @@ def _max(u) -> float:
     return MPI.COMM_WORLD.allreduce(float(np.max(u.x.array, initial=-np.inf)), op=MPI.MAX)
 
 
-def test_newton_stalled_against_inverted_elements_stops_early():
+@pytest.mark.parametrize("cells", [2, 4])
+def test_newton_stalled_against_inverted_elements_stops_early(cells):
     """u - 2 = 0 with every u >= 1 'inverted': the step cuts hold the iterates below 1, where
     the residual flattens; Newton stops, saying why, long before its iteration limit, and
-    keeps the last valid iterate."""
+    keeps the last valid iterate — also where an iterate comes so close to the bound that no
+    halving of its step is valid (4 cells a rank: within 4e-9 of it)."""
     from fsi.solve.snes import STALLED
 
     state = {}
-    u, problem = _scalar_problem(lambda u, v: (u - 2.0) * v,
+    u, problem = _scalar_problem(lambda u, v: (u - 2.0) * v, cells=cells,
                                  min_jacobian=lambda: 1.0 - _max(state["u"]))
     state["u"] = u
     report = problem.solve()

@@ -45,6 +45,8 @@ STALE = 0.1
 # load, held a residual of 0.4505 from its 13th iteration to its 25th, the last, before the
 # load step was halved). Stopping there hands the step back to continuation at once.
 STALL_STEPS = 3
+# The pre-check halves a step at most this many times looking for a valid one.
+MAX_CUTS = 30
 STALL_DROP = 0.01
 STALLED = ("stalled: each of its last steps was cut to keep every element valid and the "
            "residual stopped falling")
@@ -292,7 +294,7 @@ class NonlinearProblem:
             return y, True
         trial = x.duplicate()
         cut = False
-        for _ in range(30):
+        for _ in range(MAX_CUTS):
             x.copy(trial)
             trial.axpy(-1.0, y)
             self._to_u(trial)
@@ -301,6 +303,10 @@ class NonlinearProblem:
             y.scale(0.5)
             self.step_cuts += 1
             cut = True
+        else:
+            # An iterate within 2^-MAX_CUTS of a step from the validity bound: no valid step
+            # was found, so none is taken (the stall test above then stops Newton).
+            y.scale(0.0)
         self._steps.append((norm, cut))
         self._to_u(x)
         trial.destroy()
