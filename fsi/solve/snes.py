@@ -45,11 +45,11 @@ STALE = 0.1
 # load, held a residual of 0.4505 from its 13th iteration to its 25th, the last, before the
 # load step was halved). Stopping there hands the step back to continuation at once.
 STALL_STEPS = 3
-# The pre-check halves a step at most this many times looking for a valid one.
-MAX_CUTS = 30
 STALL_DROP = 0.01
 STALLED = ("stalled: each of its last steps was cut to keep every element valid and the "
            "residual stopped falling")
+# The pre-check halves a step at most this many times looking for a valid one.
+MAX_CUTS = 30
 # The default's keys that only a MUMPS factorisation uses (an iterative solve drops them).
 DIRECT_ONLY = ("pc_factor_mat_solver_type", "mat_mumps_icntl_14")
 
