@@ -130,13 +130,14 @@ def sweep_time(overrides: dict) -> dict:
 # Other scene families: (name, scene, [(case, overrides)]), errors against the Richardson
 # extrapolation of their three cases (each halving the cell size).
 MEMBRANE_3D = ROOT / "demos" / "membrane_3d.toml"
-TETS = {"mesh.cell_type": "tetrahedron"}
+TETS = {"mesh.cell_type": "tetrahedron", "mesh.membrane_cells": 2}  # 2 layers as measured
 FAMILIES = [
     ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS, tetrahedra)", MEMBRANE_3D,
      [(f"3D plane cells {n}", {"mesh.plane_cells": n, **TETS}) for n in (8, 16, 32)]),
-    # The default since 2026-12-15: nested refinement of the graded mesh (2 plane cells).
+    # Nested refinement of the graded mesh (2 plane cells, 2 layers, edge factor 8).
     ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS, graded hexahedra)", MEMBRANE_3D,
-     [(f"3D hexahedra, refinement {r}", {"mesh.plane_cells": 2, "mesh.refinement": r})
+     [(f"3D hexahedra, refinement {r}", {"mesh.plane_cells": 2, "mesh.refinement": r,
+                                          "mesh.membrane_cells": 2, "mesh.edge_factor": 8.0})
       for r in (0, 1, 2)]),
 ]
 

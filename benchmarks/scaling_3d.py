@@ -32,6 +32,7 @@ MEMBRANE = ROOT / "demos" / "membrane_3d.toml"
 # graded hexahedra that are now the default the split needs twice the Krylov iterations
 # (docs/performance.md, 3D thin walls), and MUMPS's cost per dof is another table's.
 TETS = {"mesh.cell_type": "tetrahedron"}
+PLATE_TETS = {**TETS, "mesh.membrane_cells": 2}  # two layers through t, as measured
 CHANNEL = ROOT / "demos" / "channel_3d.toml"
 # The channel rows too: tetrahedra with 0.1 mm cells over the membrane (the channel's
 # hexahedra are measured in docs/channel_3d.md).
@@ -42,10 +43,10 @@ FINER = {"mesh.plane_cells": 10, "mesh.fluid_cells": 4, "mesh.membrane_cells": 2
 FINEST = {"mesh.plane_cells": 15, "mesh.fluid_cells": 6, "mesh.membrane_cells": 3, **TETS}
 # (name, scene, overrides, ranks)
 CASES = (
-    [(f"membrane, {n} plane cells, direct", MEMBRANE, {"mesh.plane_cells": n, **TETS}, r)
+    [(f"membrane, {n} plane cells, direct", MEMBRANE, {"mesh.plane_cells": n, **PLATE_TETS}, r)
      for n in (4, 8, 16, 32) for r in (1, 2)]
     + [(f"membrane, {n} plane cells, iterative", MEMBRANE,
-        {"mesh.plane_cells": n, **ITERATIVE, **TETS}, r)
+        {"mesh.plane_cells": n, **ITERATIVE, **PLATE_TETS}, r)
        for n, r in ((4, 1), (8, 1), (16, 1), (8, 2))]
     + [(f"channel, {mesh}, direct", CHANNEL, overrides, r)
        for mesh, overrides in (("0.1 mm cells", COARSER), ("0.05 mm cells", FINER))
@@ -64,7 +65,7 @@ QUICK = [c for c in CASES if "4 plane" in c[0] and c[3] == 1] + [
      {**PUSHED, **TETS, "mesh.plane_cells": 2, "mesh.fluid_cells": 1, "mesh.membrane_cells": 1,
       **({} if solver == "direct" else ITERATIVE)}, 1) for solver in ("direct", "iterative")]
 # The largest 3D problem solved here (its own row; about 4 minutes and 7 GB).
-LARGEST = ("membrane, 48 plane cells, direct", MEMBRANE, {"mesh.plane_cells": 48, **TETS}, 1)
+LARGEST = ("membrane, 48 plane cells, direct", MEMBRANE, {"mesh.plane_cells": 48, **PLATE_TETS}, 1)
 
 
 def measure(scene_file: Path, overrides: dict) -> dict:

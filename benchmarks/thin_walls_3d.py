@@ -4,7 +4,10 @@ what cost. Candidates measured against each other on one machine in one run:
 - P2/P1 tetrahedra on a uniform triangulation extruded through t (the earlier default);
 - Q2/Q1 hexahedra, structured, graded toward the clamped edges (mesh.edge_factor), at fixed
   edge factor 8 under plane-cell refinement, and under nested refinement (mesh.refinement
-  splits every cell: the family whose observed order is the discretisation's own);
+  splits every cell: the family whose observed order is the discretisation's own), two
+  layers through t;
+- the demo's default since 2026-12-23: three layers, edge factor 16, under plane-cell
+  refinement;
 against the thin clamped square plate's Kirchhoff coefficient (t/a = 0.02, small deflection,
 nu = 0.495 and the incompressible u-pi wall nu = 0.5), and the wide membrane (W = 6 mm = 6L,
 pe = 10 kPa, the paper's material) against the 2D plane-strain model (refined twice).
@@ -31,17 +34,21 @@ PAPER = ROOT / "demos" / "microchannel_2d.toml"
 ALPHA = 0.00126532  # clamped square plate, Kirchhoff (Timoshenko)
 E, T, A = 2e6, 20e-6, 1e-3
 
-TET = {"mesh.cell_type": "tetrahedron"}
-HEX = {"mesh.cell_type": "hexahedron", "mesh.edge_factor": 8.0}
+TET = {"mesh.cell_type": "tetrahedron", "mesh.membrane_cells": 2}
+HEX = {"mesh.cell_type": "hexahedron", "mesh.edge_factor": 8.0, "mesh.membrane_cells": 2}
+LAYERS3 = {"mesh.cell_type": "hexahedron", "mesh.edge_factor": 16.0, "mesh.membrane_cells": 3}
+DEFAULT = "hexahedra, 3 layers, edge factor 16"
 PLATE_CASES = (
     [("tetrahedra", n, {**TET, "mesh.plane_cells": n}) for n in (8, 16, 32)]
     + [("hexahedra, edge factor 8", n, {**HEX, "mesh.plane_cells": n}) for n in (4, 8, 16)]
     + [("hexahedra, nested from 2 cells", r, {**HEX, "mesh.plane_cells": 2,
                                               "mesh.refinement": r}) for r in (0, 1, 2)]
+    + [(DEFAULT, n, {**LAYERS3, "mesh.plane_cells": n}) for n in (4, 8, 16)]
 )
 WIDE_CASES = ([("tetrahedra", 16, {**TET, "mesh.plane_cells": 16})]
               + [("hexahedra, edge factor 8", n, {**HEX, "mesh.plane_cells": n})
-                 for n in (4, 8, 16)])
+                 for n in (4, 8, 16)]
+              + [(DEFAULT, n, {**LAYERS3, "mesh.plane_cells": n}) for n in (4, 8)])
 QUICK = {"plate": [PLATE_CASES[0], PLATE_CASES[3], PLATE_CASES[6], PLATE_CASES[7]],
          "wide": [WIDE_CASES[1]]}
 

@@ -5,7 +5,9 @@ which the two agree within 5 %.
 No fluid; the compressible neo-Hookean wall of the paper's ANSYS model (nu = 0.495,
 E = 2 MPa). Each width is one 3D run that continues in pe through the three pressures.
 
-    scripts/fsi-env python demos/fig5a_width.py [--plane-cells 16]     # results/fig5a/
+    scripts/fsi-env python demos/fig5a_width.py [--plane-cells N]     # results/fig5a/
+
+The 3D mesh is demos/membrane_3d.toml's unless --plane-cells sets its in-plane count.
 """
 
 from __future__ import annotations
@@ -42,14 +44,16 @@ def threshold(widths, d3, d2) -> float | None:
     return None
 
 
-def main(out: str = "results/fig5a", plane_cells: int = 16, widths=WIDTHS) -> dict:
+def main(out: str = "results/fig5a", plane_cells: int | None = None, widths=WIDTHS) -> dict:
     out = Path(out)
     common = {"wall.youngs_modulus": 2e6, "wall.poisson_ratio": 0.495}
     two_d = sweep_of(HERE / "microchannel_2d.toml", {**common, "fluid.inlet_velocity": 0.0},
                      out / "2d")
-    three_d = {W: sweep_of(HERE / "membrane_3d.toml", {
-        **common, "geometry.W": W, "mesh.plane_cells": plane_cells}, out / f"W_{W * 1e3:g}mm")
-        for W in widths}
+    mesh = {} if plane_cells is None else {"mesh.plane_cells": plane_cells}
+    three_d = {W: sweep_of(HERE / "membrane_3d.toml", {**common, "geometry.W": W, **mesh},
+                           out / f"W_{W * 1e3:g}mm") for W in widths}
+    if plane_cells is None:
+        plane_cells = scenes.load(HERE / "membrane_3d.toml").mesh.plane_cells
     result = {"widths_m": list(widths), "pressures_Pa": list(PRESSURES),
               "plane_cells": plane_cells, "two_d_m": two_d,
               "three_d_m": {f"{W:g}": v for W, v in three_d.items()},
@@ -95,6 +99,7 @@ def _plot(result: dict, path: Path) -> None:
 if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--out", default="results/fig5a")
-    p.add_argument("--plane-cells", type=int, default=16)
+    p.add_argument("--plane-cells", type=int, default=None,
+                   help="in-plane cells across the shorter side (default: the demo's)")
     a = p.parse_args()
     main(a.out, a.plane_cells)

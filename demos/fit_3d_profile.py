@@ -4,7 +4,7 @@ four sides, E = 2 MPa, nu = 0.495, pe = 10 kPa; its centreline profile at 10 poi
 noise), fitted with the 2D model of the same wall. A narrow plate is stiffer than the infinitely
 wide strip the 2D model is, so the 2D fit overestimates E; the bias falls as W grows.
 
-    scripts/fsi-env python demos/fit_3d_profile.py [--plane-cells 16]   # results/fit_3d_profile/
+    scripts/fsi-env python demos/fit_3d_profile.py [--plane-cells N]   # results/fit_3d_profile/
 """
 
 from __future__ import annotations
@@ -29,11 +29,12 @@ WIDTHS = (1e-3, 2e-3, 3e-3)
 POINTS, NOISE, SEED = 10, 0.01, 0
 
 
-def profile_3d(W: float, plane_cells: int, path: Path) -> Path:
+def profile_3d(W: float, plane_cells: int | None, path: Path) -> Path:
     """The 3D plate's centreline deflection at POINTS points, with NOISE, written as data."""
     scene = scenes.apply_overrides(scenes.load(HERE / "membrane_3d.toml"), {
         "geometry.W": W, "wall.youngs_modulus": E_TRUE, "wall.poisson_ratio": NU,
-        "load.external_pressure": PE, "mesh.plane_cells": plane_cells})
+        "load.external_pressure": PE,
+        **({} if plane_cells is None else {"mesh.plane_cells": plane_cells})})
     solver = build(scene)
     solve_scene(solver)
     x = np.linspace(-0.45, 0.45, POINTS) * scene.geometry.L
@@ -49,7 +50,11 @@ def profile_3d(W: float, plane_cells: int, path: Path) -> Path:
     return path
 
 
-def main(out: str = "results/fit_3d_profile", plane_cells: int = 16, widths=WIDTHS) -> dict:
+DEMO_MESH = scenes.load(HERE / "membrane_3d.toml").mesh
+
+
+def main(out: str = "results/fit_3d_profile", plane_cells: int | None = None,
+         widths=WIDTHS) -> dict:
     out = Path(out)
     model_2d = scenes.apply_overrides(scenes.load(HERE / "microchannel_2d.toml"), {
         "fluid.inlet_velocity": 0.0, "wall.youngs_modulus": E_TRUE,
@@ -65,7 +70,9 @@ def main(out: str = "results/fit_3d_profile", plane_cells: int = 16, widths=WIDT
                          "relative_parameter_shift", {}).get("wall.youngs_modulus"),
                      "residual_rms_m": result["residual_rms"]})
     summary = {"E_true_Pa": E_TRUE, "poisson_ratio": NU, "external_pressure_Pa": PE,
-               "points": POINTS, "noise": NOISE, "plane_cells": plane_cells, "rows": rows}
+               "points": POINTS, "noise": NOISE,
+               "plane_cells": plane_cells or DEMO_MESH.plane_cells,
+               "rows": rows}
     if MPI.COMM_WORLD.rank == 0:
         (out / "fit_3d_profile.json").write_text(json.dumps(summary, indent=2) + "\n")
         print("| W | E fitted by the 2D model | 95 % interval | bias |")
@@ -79,7 +86,8 @@ def main(out: str = "results/fit_3d_profile", plane_cells: int = 16, widths=WIDT
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--plane-cells", type=int, default=16)
+    p.add_argument("--plane-cells", type=int, default=None,
+                   help="in-plane cells across the shorter side (default: the demo's)")
     p.add_argument("--out", default="results/fit_3d_profile")
     a = p.parse_args()
     main(a.out, a.plane_cells)

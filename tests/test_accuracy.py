@@ -51,6 +51,8 @@ def test_paper_scene_estimate_brackets_the_error(shared_tmp):
         reference = c + (c - b) / (2**p - 1)
         true = abs(a - reference) / abs(reference)
         assert 0.5 <= est["relative"][q] / true <= 2.0, (q, est["relative"][q], true, p)
+    # A wall pushed in: its bulge out of the channel is no answer and has no estimate.
+    assert "max_outward_deflection" not in est["relative"]
 
 
 def observables_of(solver):
@@ -121,6 +123,38 @@ def test_3d_estimate_is_solved_first_and_starts_the_fine_solve(shared_tmp):
     assert summary["max_deflection"] == pytest.approx(q, rel=1e-8)
     q_2h = observables_of(solved(coarser(alone, device_for(alone))[0]))["max_deflection"]
     assert est["relative"]["max_deflection"] == pytest.approx(
+        abs(q - q_2h) / (2.0 ** est["order"] - 1) / q, rel=1e-6)
+
+
+def test_odd_cell_counts_coarsen_to_half_rounded_down():
+    """Three layers through t coarsen to one (cells three times as thick: an estimate that
+    over-states that share, docs/error_estimate.md); a count of one has no coarser mesh."""
+    from fsi.accuracy.estimate import coarser
+    from fsi.devices import device_for
+
+    plate = demo("membrane_3d.toml", **{"mesh.membrane_cells": 3, "mesh.plane_cells": 5})
+    coarse, why = coarser(plate, device_for(plate))
+    assert why == "" and (coarse.mesh.membrane_cells, coarse.mesh.plane_cells) == (1, 2)
+    single = scenes.apply_overrides(plate, {"mesh.membrane_cells": 1})
+    coarse, why = coarser(single, device_for(single))
+    assert coarse is None and "mesh.membrane_cells = 1" in why
+
+
+def test_a_bulging_roof_gets_its_estimate(shared_tmp):
+    """The channel-3d roof lifted by the flow: its bulge is the answer, and it is estimated
+    (the demo's 3 plane cells: 1.9e-2 against a true error of about 0.9 %, conservative,
+    docs/channel_3d.md)."""
+    from fsi.accuracy.estimate import coarser
+    from fsi.devices import device_for
+
+    scene = demo("channel_3d.toml", **{"mesh.plane_cells": 2, "mesh.fluid_cells": 2,
+                                       "mesh.membrane_cells": 2, "solver.error_estimate": "on"})
+    summary = run(scene, shared_tmp, write_fields=False)
+    est = summary["error_estimate"]
+    assert est["status"] == "done" and summary["max_outward_deflection"] > 0
+    q = summary["max_outward_deflection"]
+    q_2h = observables_of(solved(coarser(scene, device_for(scene))[0]))["max_outward_deflection"]
+    assert est["relative"]["max_outward_deflection"] == pytest.approx(
         abs(q - q_2h) / (2.0 ** est["order"] - 1) / q, rel=1e-6)
 
 

@@ -95,7 +95,7 @@ def test_hexahedra_membrane_alone_is_the_plate():
     (the same grading toward the clamped edges), to 1e-6."""
     common = {"load.external_pressure": 10e3, "geometry.W": 1e-3, "mesh.plane_cells": 4,
               "mesh.membrane_cells": 1, "wall.poisson_ratio": 0.495, "fluid.inlet_velocity": 0,
-              "wall.youngs_modulus": 2e6, **HEX}
+              "wall.youngs_modulus": 2e6, "mesh.edge_factor": 8.0, **HEX}
     channel, _, _ = solved(**common)
     solver = build(scenes.apply_overrides(scenes.load(ROOT / "demos" / "membrane_3d.toml"),
                                           common))

@@ -16,6 +16,8 @@ from fsi.solve import build, solve_scene
 from conftest import ROOT, env_for_subprocess
 
 DEMO = ROOT / "demos" / "membrane_3d.toml"
+# The earlier default mesh, whose measured numbers the docstrings below quote.
+TWO_LAYERS = {"mesh.membrane_cells": 2, "mesh.edge_factor": 8.0}
 
 
 def deflection(path=DEMO, **overrides):
@@ -48,15 +50,15 @@ def test_graded_hexahedra_converge_near_incompressibility(nu, rate):
     -2.08, -0.71 % at nu = 0.5 (Richardson orders 1.73 and 1.46, the 3D limits +0.11 % and
     +0.07 % above plate theory); P2 tetrahedra converge at order 1.2-1.3. On these coarse
     meshes the error against plate theory is 40x the model's own offset."""
-    errors = [abs(plate_coefficient(nu, **{"mesh.plane_cells": 2, "mesh.refinement": r})
-                  / 0.00126532 - 1) for r in (0, 1)]
+    errors = [abs(plate_coefficient(nu, **{"mesh.plane_cells": 2, "mesh.refinement": r,
+                                           **TWO_LAYERS}) / 0.00126532 - 1) for r in (0, 1)]
     assert math.log2(errors[0] / errors[1]) > rate
     assert errors[1] < 0.025
 
 
 def test_wide_membrane_matches_the_plane_strain_model():
-    """At W = 6L the 3D centre deflection is the 2D (infinitely wide) one; measured -0.24 %
-    on this coarse mesh (4 plane cells), -0.11 % at the default 16 (docs/performance.md).
+    """At W = 6L the 3D centre deflection is the 2D (infinitely wide) one; measured -0.11 %
+    on this coarse mesh (4 plane cells), -0.075 % at the demo's 6 (docs/performance.md).
     A narrow membrane is held by its short side instead."""
     common = {"wall.youngs_modulus": 2e6, "wall.poisson_ratio": 0.495,
               "load.external_pressure": 10e3}
@@ -70,7 +72,8 @@ def test_wide_membrane_matches_the_plane_strain_model():
 
 def test_tetrahedra_remain_available():
     """mesh.cell_type = 'tetrahedron' is the earlier discretisation (same plate, within 5 %)."""
-    tets = plate_coefficient(0.495, **{"mesh.plane_cells": 16, "mesh.cell_type": "tetrahedron"})
+    tets = plate_coefficient(0.495, **{"mesh.plane_cells": 16, "mesh.cell_type": "tetrahedron",
+                                       "mesh.membrane_cells": 2})
     assert tets == pytest.approx(0.00126532, rel=0.05)
     assert abs(tets / 0.00126532 - 1) > abs(
         plate_coefficient(0.495, **{"mesh.plane_cells": 8}) / 0.00126532 - 1)
@@ -99,7 +102,8 @@ def test_iterative_solver_matches_the_direct_one():
     """FGMRES + Schur field split with AMG (rigid-body near-nullspace) on the u-pi system.
     On tetrahedra: on the graded hexahedra it needs about twice the Krylov iterations (1279
     against 662 at 3 plane cells, measured), which this split is not built for."""
-    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 6, "mesh.cell_type": "tetrahedron"}
+    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 6, "mesh.cell_type": "tetrahedron",
+              "mesh.membrane_cells": 2}
     direct = deflection(**coarse)
     iterative = deflection(**coarse, **{"solver.linear_solver": "iterative"})
     assert iterative == pytest.approx(direct, rel=1e-6)

@@ -10,6 +10,9 @@ from .report import CaseResult, Check
 from .scenes import load, max_deflection
 
 PLATE_ALPHA = {1.0: 0.00126532, 1.5: 0.00219652, 2.0: 0.00253296}
+# The mesh this check was made on (the demo's until 2026-12-23, which has three layers and edge
+# factor 16 since): two layers through t, cells 8 times smaller at the clamped edges.
+TWO_LAYERS = {"mesh.membrane_cells": 2, "mesh.edge_factor": 8.0}
 
 
 def run(out: Path, quick: bool) -> CaseResult:
@@ -27,7 +30,7 @@ def run(out: Path, quick: bool) -> CaseResult:
             d, ok, reason = max_deflection(load("demos/membrane_3d.toml", {
                 "geometry.t": t, "geometry.W": ratio * a, "wall.poisson_ratio": nu,
                 "wall.youngs_modulus": E, "load.external_pressure": q,
-                "mesh.plane_cells": cells}))
+                "mesh.plane_cells": cells, **TWO_LAYERS}))
             coefficient.append(d * D / (q * a**4))
         checks.append(Check(f"clamped plate coefficient alpha, b/a = {ratio:g}, "
                             f"{meshes[-1]} cells across a", alpha, coefficient[-1], 0.02,
@@ -37,8 +40,8 @@ def run(out: Path, quick: bool) -> CaseResult:
         if len(coefficient) == 3:  # from the changes between meshes: the plate theory the
             c0, c1, c2 = coefficient  # errors are measured against is itself off by O((t/a)^2)
             rates.append(math.log2(abs(c1 - c0) / abs(c2 - c1)))
-    text = ("Error of alpha against the in-plane cells across the short side a (the default "
-            "discretisation: two layers of Q2/Q1 hexahedra through t, graded toward the "
+    text = ("Error of alpha against the in-plane cells across the short side a (two layers "
+            "of Q2/Q1 hexahedra through t, graded toward the "
             "clamped edges, edge factor 8; this family is not nested, so its orders are "
             "indicative, and at nu = 0.3 the 3D plate itself lies about +0.4 % above plate "
             "theory, which leaves out its shear):\n\n| b/a | " + " | ".join(str(m) for m in meshes)

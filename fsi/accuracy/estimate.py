@@ -31,7 +31,11 @@ from fsi.solve.snes import PETScError
 log = logging.getLogger(__name__)
 
 # The quantities estimated, where the run reports them (and displacement_<probe>_x/_y).
-QUANTITIES = ("max_deflection", "min_gap", "pressure_drop", "flow_rate", "drag", "lift")
+QUANTITIES = ("max_deflection", "max_outward_deflection", "min_gap", "pressure_drop",
+              "flow_rate", "drag", "lift")
+# The bulge out of the channel is estimated where it is an answer (a roof the flow lifts), not
+# where it is at most this fraction of a wall pushed in (the tails of its deflected shape).
+MINOR_BULGE = 0.1
 # solver.error_estimate = "auto" estimates where the coarse solve is predicted to cost at
 # most this fraction of the run's own build and solve.
 AUTO_LIMIT = 0.3
@@ -46,18 +50,21 @@ def estimated_keys(row: dict) -> list[str]:
 
 def coarser(scene: Scene, device: Device) -> tuple[Scene | None, str]:
     """The scene on a mesh with every cell twice as large, or None and why there is none:
-    one refinement less, or (at mesh.refinement = 0) the cell counts halved."""
+    one refinement less, or (at mesh.refinement = 0) the cell counts halved. An odd count
+    n > 1 becomes n // 2, cells 2n/(n - 1) times as large (3 layers: 1): Richardson's
+    factor for 2 then over-states that direction's share of the error (by (9 - 1)/(4 - 1) at
+    order 2 from 3 cells to 1, 1.75 from 5 to 2), where the error's parts share a sign,
+    which makes the estimate conservative rather than impossible."""
     m = scene.mesh
     if not device.coarsens:
         return None, f"the {device.name} device's mesh is fixed (no coarser mesh to compare)"
     if m.refinement > 0:
         return apply_overrides(scene, {"mesh.refinement": m.refinement - 1}), ""
     counts = [k for k in CELL_COUNTS if device.reads(f"mesh.{k}", scene)]
-    odd = [k for k in counts if getattr(m, k) % 2]
-    if odd:
-        k = odd[0]
-        return None, (f"mesh.{k} = {getattr(m, k)} is odd at mesh.refinement = 0: no mesh "
-                      "with every cell twice as large (make it even, or refine once)")
+    single = [k for k in counts if getattr(m, k) == 1]
+    if single:
+        return None, (f"mesh.{single[0]} = 1 at mesh.refinement = 0: no mesh with every cell "
+                      "twice as large (give it 2 or more cells, or refine once)")
     return apply_overrides(scene, {f"mesh.{k}": getattr(m, k) // 2 for k in counts}), ""
 
 
@@ -89,7 +96,8 @@ def natural_sizes(scene: Scene, device: Device, dim: int) -> dict:
     """Each quantity's natural size: what ZERO is relative to."""
     s = device.scales(scene, device.physics(scene))
     flux = s.velocity * s.length ** (dim - 1)
-    return {"max_deflection": s.length, "min_gap": s.length, "pressure_drop": s.stress,
+    return {"max_deflection": s.length, "max_outward_deflection": s.length,
+            "min_gap": s.length, "pressure_drop": s.stress,
             "flow_rate": flux, "drag": s.stress * s.length, "lift": s.stress * s.length}
 
 
@@ -106,6 +114,9 @@ def richardson(fine: dict, coarse: dict, order: float, sizes: dict | None = None
             continue
         tiny = ZERO * sizes.get(q, sizes.get("max_deflection", 0.0))
         if abs(a) <= tiny and abs(b) <= tiny:
+            continue
+        if q == "max_outward_deflection" and abs(a) <= MINOR_BULGE * abs(
+                fine.get("max_deflection") or 0.0):
             continue
         e = abs(a - b) / factor
         absolute[q], values[q] = e, b
