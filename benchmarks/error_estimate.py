@@ -51,8 +51,13 @@ FAMILIES = [
            ("displacement_A_x", "displacement_A_y", "drag", "lift")),
     Family("Turek-Hron CFD2 (Re = 100)", "demos/turek_cfd1.toml",
            {"fluid.inlet_velocity": 1.0}, [{"mesh.refinement": 1}], CFD2, ("drag", "lift")),
+    # The two-layer mesh (the demo's until 2026-12-23): its coarse mesh, itself and its
+    # refinement are one nested family, whose extrapolation is the reference. The demo's three
+    # layers coarsen to one (not nested): docs/error_estimate.md has their estimate measured
+    # against the 2D model instead.
     Family("3D membrane, W = L = 1 mm, 10 kPa", "demos/membrane_3d.toml",
-           {"geometry.W": 1e-3}, [{"mesh.refinement": 1}], {}, ("max_deflection",)),
+           {"geometry.W": 1e-3, "mesh.membrane_cells": 2, "mesh.plane_cells": 16,
+            "mesh.edge_factor": 8.0}, [{"mesh.refinement": 1}], {}, ("max_deflection",)),
 ]
 
 

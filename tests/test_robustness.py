@@ -122,6 +122,33 @@ def test_newton_stalled_against_inverted_elements_stops_early(cells):
     problem.destroy()
 
 
+def test_newton_lost_above_its_start_stops_early():
+    """The 3D plate at 8 times the demo's load, from rest in one load step: the first step
+    (the linear solution) raises the residual sixfold, and every later step must be cut to
+    keep the elements valid while the residual creeps down by under 1 % a step, never back
+    to where it started. Newton stops after three such steps (4 iterations; waiting for the
+    residual to flatten took 5 here, and the demo's mesh at W = 6 mm solves from rest in 15
+    iterations with this rule, 19 without), saying why, with a valid iterate; the halved load
+    steps then converge."""
+    from conftest import ROOT
+    from fsi import scene as scenes
+    from fsi.solve.snes import LOST
+
+    scene = scenes.load(ROOT / "demos" / "membrane_3d.toml", [
+        "geometry.W=1e-3", "mesh.plane_cells=2", "load.external_pressure=80e3"])
+    solver = build(scene)
+    solver.disc.coefficients.set("ramp", 1.0)
+    solver.disc.set_rest()
+    report = solver.problem.solve()
+    assert not report.converged and report.message == LOST
+    assert report.iterations <= 4
+    assert min(report.residual_norms[1:]) > report.residual_norms[0]
+    assert solver.problem.min_jacobian() > 0.0
+    its = []
+    solve_scene(solver, lambda v, r, k: its.append(k))
+    assert its and solver.problem.snes.getConvergedReason() > 0
+
+
 def test_a_solve_reports_its_own_residuals():
     """Each solve's report holds its own residual norms only (the start's and one per
     iteration), not the earlier solves' too."""

@@ -92,6 +92,12 @@ def mesh_settings(scene: Scene, device: Device) -> dict:
 ZERO = 1e-9
 
 
+def bulges(row: dict) -> bool:
+    """The wall bulges out of the channel (its bulge an answer, estimated), not in."""
+    return (row.get("max_outward_deflection") or 0.0) > MINOR_BULGE * abs(
+        row.get("max_deflection") or 0.0)
+
+
 def natural_sizes(scene: Scene, device: Device, dim: int) -> dict:
     """Each quantity's natural size: what ZERO is relative to."""
     s = device.scales(scene, device.physics(scene))
@@ -101,10 +107,11 @@ def natural_sizes(scene: Scene, device: Device, dim: int) -> dict:
             "flow_rate": flux, "drag": s.stress * s.length, "lift": s.stress * s.length}
 
 
-def richardson(fine: dict, coarse: dict, order: float, sizes: dict | None = None) -> dict:
+def richardson(fine: dict, coarse: dict, order: float, sizes: dict | None = None,
+               skip: tuple[str, ...] = ()) -> dict:
     """{"relative": {q: e/|Q_h|}, "absolute": {q: e}, "coarse": {q: Q_2h}} for the
-    quantities both rows have; a quantity zero on both meshes (no flow, no body; below
-    ZERO of its natural size in `sizes`, displacements of the length's) is left out."""
+    quantities both rows have but `skip`; a quantity zero on both meshes (no flow, no body;
+    below ZERO of its natural size in `sizes`, displacements of the length's) is left out."""
     factor = 2.0**order - 1.0
     absolute, relative, values = {}, {}, {}
     sizes = sizes or {}
@@ -115,8 +122,7 @@ def richardson(fine: dict, coarse: dict, order: float, sizes: dict | None = None
         tiny = ZERO * sizes.get(q, sizes.get("max_deflection", 0.0))
         if abs(a) <= tiny and abs(b) <= tiny:
             continue
-        if q == "max_outward_deflection" and abs(a) <= MINOR_BULGE * abs(
-                fine.get("max_deflection") or 0.0):
+        if q in skip:
             continue
         e = abs(a - b) / factor
         absolute[q], values[q] = e, b
@@ -255,8 +261,11 @@ def estimate(scene: Scene, rows: list[dict], comm: MPI.Comm, run_time: float, di
         return {"status": "failed", "why": f"the coarse mesh's solve failed: {err}"}
     order = device.convergence_order(scene)
     sizes = natural_sizes(scene, device, dim)
+    # Decided once for the run (by the summary's row), so that a sweep's rows have the same
+    # error columns.
+    skip = () if bulges(rows[-1]) else ("max_outward_deflection",)
     for fine, c in zip(rows[-len(got):], got):  # the last row's is the summary's
-        last = richardson(fine, c, order, sizes)
+        last = richardson(fine, c, order, sizes, skip)
         fine.update({f"error_{q}": e for q, e in last["relative"].items()})
     elapsed = time.perf_counter() - t0 + (first["time_s"] if first is not None else 0.0)
     came = ("a coarse solve, made first (the fine solve's first guess)" if first is not None

@@ -44,10 +44,18 @@ STALE = 0.1
 # boundary (measured: the wide membrane on 4 plane cells and 3 layers, from rest at the full
 # load, held a residual of 0.4505 from its 13th iteration to its 25th, the last, before the
 # load step was halved). Stopping there hands the step back to continuation at once.
+# Newton is as lost when those cut steps all leave the residual above the one it started
+# from: the iterate is further from a solution than the start (measured: the wide membrane on
+# 6 plane cells and 3 layers, from rest at the full load, whose first, uncut step raised the
+# residual 31 times and whose cut steps then crept down by about 1 % each; stopped there, the
+# load step is halved and both halves converge fast: 15 Newton iterations in all, 45.6 s,
+# where waiting for the residual to flatten took 19, 54.2 s).
 STALL_STEPS = 3
 STALL_DROP = 0.01
 STALLED = ("stalled: each of its last steps was cut to keep every element valid and the "
            "residual stopped falling")
+LOST = ("stalled: each of its last steps was cut to keep every element valid and the "
+        "residual stayed above the one it started from")
 # The pre-check halves a step at most this many times looking for a valid one.
 MAX_CUTS = 30
 # The default's keys that only a MUMPS factorisation uses (an iterative solve drops them).
@@ -174,7 +182,7 @@ class NonlinearProblem:
         self.step_cuts = 0
         self.jacobians = 0  # Jacobians assembled (a factorisation each, with LU)
         self._steps = []  # this solve's (residual norm, whether the step was cut) per step
-        self.stalled = False  # the last solve stopped, stalled (STALL_STEPS)
+        self.stalled = ""  # why the last solve stopped, stalled (STALL_STEPS); "" if it did not
 
         comm = u.function_space.mesh.comm
         # Newton assembles the Jacobian at every this many iterations (1: at every one); a
@@ -286,9 +294,10 @@ class NonlinearProblem:
         norm = self.snes.getFunctionNorm()
         last = self._steps[-STALL_STEPS:]
         norms = [r for r, _ in last] + [norm]
-        if (len(last) == STALL_STEPS and all(cut for _, cut in last)
-                and min(norms) > (1.0 - STALL_DROP) * max(norms)):
-            self.stalled = True
+        start = self._steps[0][0] if self._steps else norm
+        if len(last) == STALL_STEPS and all(cut for _, cut in last) and (
+                min(norms) > (1.0 - STALL_DROP) * max(norms) or min(norms) > start):
+            self.stalled = STALLED if min(norms) > (1.0 - STALL_DROP) * max(norms) else LOST
             y.scale(0.0)
             self.snes.setConvergedReason(PETSc.SNES.ConvergedReason.DIVERGED_LINE_SEARCH)
             return y, True
@@ -316,7 +325,7 @@ class NonlinearProblem:
     def solve(self) -> SolveReport:
         """Newton from the current `u`; `u` holds the last iterate on return (check the report)."""
         self.u.x.petsc_vec.copy(self.x)
-        self._steps, self.stalled = [], False
+        self._steps, self.stalled = [], ""
         t0 = PETSc.Log.getTime()
         try:
             self.snes.solve(None, self.x)
@@ -327,7 +336,7 @@ class NonlinearProblem:
         self.newton_time += PETSc.Log.getTime() - t0
         reason = self.snes.getConvergedReason()
         name = _reason_name(reason)
-        message = STALLED if self.stalled else _REASONS.get(name, name.lower().replace("_", " "))
+        message = self.stalled or _REASONS.get(name, name.lower().replace("_", " "))
         if name == "DIVERGED_LINEAR_SOLVE":
             ksp = self.snes.getKSP()
             why = _reason_name(ksp.getConvergedReason(), PETSc.KSP.ConvergedReason)
