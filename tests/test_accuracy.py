@@ -158,6 +158,28 @@ def test_a_bulging_roof_gets_its_estimate(shared_tmp):
         abs(q - q_2h) / (2.0 ** est["order"] - 1) / q, rel=1e-6)
 
 
+def test_a_valve_sweep_s_rows_share_their_error_columns(shared_tmp):
+    """The valve's roof bulges out under the inlet pressure before the control pressure closes
+    it: whether the bulge is estimated is decided once a run (by the last, closed value), so
+    every row of sweep.csv has the same columns (a row-by-row choice made the first row's
+    bulge column missing from the last row, and writing sweep.csv failed); the deflection,
+    zero on both meshes at no control pressure, has a zero error there (its column was
+    missing from sweep.csv, which takes the first row's)."""
+    from conftest import valve
+
+    scene = valve(**{"sweep.values": [0.0, 26e3], "solver.error_estimate": "on"})
+    summary = run(scene, shared_tmp, write_fields=False)
+    assert summary["error_estimate"]["status"] == "done"
+    first, last = summary["sweep"][0], summary["sweep"][-1]
+    assert first["max_outward_deflection"] > first["max_deflection"]  # bulged out at first
+    assert summary["closed"] is True
+    assert {k for k in first if k.startswith("error_")} == {
+        k for k in last if k.startswith("error_")}
+    assert "error_max_outward_deflection" not in last
+    header = (shared_tmp / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert "error_max_deflection" in header
+
+
 def test_target_error_refines_until_met(shared_tmp):
     """A target between the default mesh's estimate and the next one's: one refinement, and
     the result is that mesh's own solve (from the coarser level's state; both solved to a

@@ -264,9 +264,14 @@ def estimate(scene: Scene, rows: list[dict], comm: MPI.Comm, run_time: float, di
     # Decided once for the run (by the summary's row), so that a sweep's rows have the same
     # error columns.
     skip = () if bulges(rows[-1]) else ("max_outward_deflection",)
-    for fine, c in zip(rows[-len(got):], got):  # the last row's is the summary's
-        last = richardson(fine, c, order, sizes, skip)
-        fine.update({f"error_{q}": e for q, e in last["relative"].items()})
+    pairs = [(fine, richardson(fine, c, order, sizes, skip))
+             for fine, c in zip(rows[-len(got):], got)]
+    last = pairs[-1][1]  # the last row's is the summary's
+    # A quantity zero on both meshes at some values (the deflection before the load): its
+    # error there is zero, so that every row has every column of sweep.csv.
+    estimated = list(dict.fromkeys(q for _, est in pairs for q in est["relative"]))
+    for fine, est in pairs:
+        fine.update({f"error_{q}": est["relative"].get(q, 0.0) for q in estimated})
     elapsed = time.perf_counter() - t0 + (first["time_s"] if first is not None else 0.0)
     came = ("a coarse solve, made first (the fine solve's first guess)" if first is not None
             else "the previous refinement level" if previous else "a coarse solve")
