@@ -48,7 +48,7 @@ PLATE_CASES = (
 WIDE_CASES = ([("tetrahedra", 16, {**TET, "mesh.plane_cells": 16})]
               + [("hexahedra, edge factor 8", n, {**HEX, "mesh.plane_cells": n})
                  for n in (4, 8, 16)]
-              + [(DEFAULT, n, {**LAYERS3, "mesh.plane_cells": n}) for n in (4, 8)])
+              + [(DEFAULT, n, {**LAYERS3, "mesh.plane_cells": n}) for n in (4, 6, 8)])
 QUICK = {"plate": [PLATE_CASES[0], PLATE_CASES[3], PLATE_CASES[6], PLATE_CASES[7]],
          "wide": [WIDE_CASES[1]]}
 
