@@ -20,8 +20,8 @@ from geometry.meshing import subdivided
 from geometry.shallow3d import cross_fractions
 
 # Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): graded
-# hexahedra (docs/channel_3d.md: the demo's bulge about 1 % low on 39k unknowns, where
-# tetrahedra are 10 % low on 36k and 13 % on 12k).
+# hexahedra (docs/channel_3d.md: the bulge about 1 % low on 39k unknowns with two layers
+# through t, where tetrahedra are 10 % low on 36k and 13 % on 12k).
 CELLS = "hexahedron"
 
 log = logging.getLogger(__name__)
