@@ -142,8 +142,8 @@ def test_odd_cell_counts_coarsen_to_half_rounded_down():
 
 def test_a_bulging_roof_gets_its_estimate(shared_tmp):
     """The channel-3d roof lifted by the flow: its bulge is the answer, and it is estimated
-    (the demo's 3 plane cells: 1.9e-2 against a true error of about 0.9 %, conservative,
-    docs/channel_3d.md)."""
+    (the demo, 3 plane cells and 3 layers coarsening to 1: 2.0e-2 against a true error of
+    about 0.5 %, conservative, docs/channel_3d.md)."""
     from fsi.accuracy.estimate import coarser
     from fsi.devices import device_for
 

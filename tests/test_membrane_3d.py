@@ -16,7 +16,7 @@ from fsi.solve import build, solve_scene
 from conftest import ROOT, env_for_subprocess
 
 DEMO = ROOT / "demos" / "membrane_3d.toml"
-# The earlier default mesh, whose measured numbers the docstrings below quote.
+# The earlier default's layers and edge factor, on which the numbers quoted below were measured.
 TWO_LAYERS = {"mesh.membrane_cells": 2, "mesh.edge_factor": 8.0}
 
 

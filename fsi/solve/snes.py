@@ -294,10 +294,10 @@ class NonlinearProblem:
         norm = self.snes.getFunctionNorm()
         last = self._steps[-STALL_STEPS:]
         norms = [r for r, _ in last] + [norm]
-        start = self._steps[0][0] if self._steps else norm
-        if len(last) == STALL_STEPS and all(cut for _, cut in last) and (
-                min(norms) > (1.0 - STALL_DROP) * max(norms) or min(norms) > start):
-            self.stalled = STALLED if min(norms) > (1.0 - STALL_DROP) * max(norms) else LOST
+        flat = min(norms) > (1.0 - STALL_DROP) * max(norms)
+        above = min(norms) > (self._steps[0][0] if self._steps else norm)  # above the start
+        if len(last) == STALL_STEPS and all(cut for _, cut in last) and (flat or above):
+            self.stalled = STALLED if flat else LOST
             y.scale(0.0)
             self.snes.setConvergedReason(PETSc.SNES.ConvergedReason.DIVERGED_LINE_SEARCH)
             return y, True
