@@ -49,11 +49,10 @@ def main(out: str = "results/fig5a", plane_cells: int | None = None, widths=WIDT
     common = {"wall.youngs_modulus": 2e6, "wall.poisson_ratio": 0.495}
     two_d = sweep_of(HERE / "microchannel_2d.toml", {**common, "fluid.inlet_velocity": 0.0},
                      out / "2d")
-    mesh = {} if plane_cells is None else {"mesh.plane_cells": plane_cells}
-    three_d = {W: sweep_of(HERE / "membrane_3d.toml", {**common, "geometry.W": W, **mesh},
-                           out / f"W_{W * 1e3:g}mm") for W in widths}
-    if plane_cells is None:
-        plane_cells = scenes.load(HERE / "membrane_3d.toml").mesh.plane_cells
+    plane_cells = plane_cells or scenes.load(HERE / "membrane_3d.toml").mesh.plane_cells
+    three_d = {W: sweep_of(HERE / "membrane_3d.toml", {
+        **common, "geometry.W": W, "mesh.plane_cells": plane_cells}, out / f"W_{W * 1e3:g}mm")
+        for W in widths}
     result = {"widths_m": list(widths), "pressures_Pa": list(PRESSURES),
               "plane_cells": plane_cells, "two_d_m": two_d,
               "three_d_m": {f"{W:g}": v for W, v in three_d.items()},

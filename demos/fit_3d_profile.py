@@ -29,12 +29,11 @@ WIDTHS = (1e-3, 2e-3, 3e-3)
 POINTS, NOISE, SEED = 10, 0.01, 0
 
 
-def profile_3d(W: float, plane_cells: int | None, path: Path) -> Path:
+def profile_3d(W: float, plane_cells: int, path: Path) -> Path:
     """The 3D plate's centreline deflection at POINTS points, with NOISE, written as data."""
     scene = scenes.apply_overrides(scenes.load(HERE / "membrane_3d.toml"), {
         "geometry.W": W, "wall.youngs_modulus": E_TRUE, "wall.poisson_ratio": NU,
-        "load.external_pressure": PE,
-        **({} if plane_cells is None else {"mesh.plane_cells": plane_cells})})
+        "load.external_pressure": PE, "mesh.plane_cells": plane_cells})
     solver = build(scene)
     solve_scene(solver)
     x = np.linspace(-0.45, 0.45, POINTS) * scene.geometry.L
@@ -50,12 +49,10 @@ def profile_3d(W: float, plane_cells: int | None, path: Path) -> Path:
     return path
 
 
-DEMO_MESH = scenes.load(HERE / "membrane_3d.toml").mesh
-
-
 def main(out: str = "results/fit_3d_profile", plane_cells: int | None = None,
          widths=WIDTHS) -> dict:
     out = Path(out)
+    plane_cells = plane_cells or scenes.load(HERE / "membrane_3d.toml").mesh.plane_cells
     model_2d = scenes.apply_overrides(scenes.load(HERE / "microchannel_2d.toml"), {
         "fluid.inlet_velocity": 0.0, "wall.youngs_modulus": E_TRUE,
         "wall.poisson_ratio": NU, "load.external_pressure": PE})
@@ -70,9 +67,7 @@ def main(out: str = "results/fit_3d_profile", plane_cells: int | None = None,
                          "relative_parameter_shift", {}).get("wall.youngs_modulus"),
                      "residual_rms_m": result["residual_rms"]})
     summary = {"E_true_Pa": E_TRUE, "poisson_ratio": NU, "external_pressure_Pa": PE,
-               "points": POINTS, "noise": NOISE,
-               "plane_cells": plane_cells or DEMO_MESH.plane_cells,
-               "rows": rows}
+               "points": POINTS, "noise": NOISE, "plane_cells": plane_cells, "rows": rows}
     if MPI.COMM_WORLD.rank == 0:
         (out / "fit_3d_profile.json").write_text(json.dumps(summary, indent=2) + "\n")
         print("| W | E fitted by the 2D model | 95 % interval | bias |")
