@@ -137,7 +137,8 @@ FAMILIES = [
     # Nested refinement of the graded mesh (2 plane cells, 2 layers, edge factor 8).
     ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS, graded hexahedra)", MEMBRANE_3D,
      [(f"3D hexahedra, refinement {r}", {"mesh.plane_cells": 2, "mesh.refinement": r,
-                                          "mesh.membrane_cells": 2, "mesh.edge_factor": 8.0})
+                                          "mesh.membrane_cells": 2, "mesh.edge_factor": 8.0,
+                                          "mesh.edge_grading": "geometric"})
       for r in (0, 1, 2)]),
 ]
 

@@ -57,7 +57,8 @@ FAMILIES = [
     # against the 2D model instead.
     Family("3D membrane, W = L = 1 mm, 10 kPa", "demos/membrane_3d.toml",
            {"geometry.W": 1e-3, "mesh.membrane_cells": 2, "mesh.plane_cells": 16,
-            "mesh.edge_factor": 8.0}, [{"mesh.refinement": 1}], {}, ("max_deflection",)),
+            "mesh.edge_factor": 8.0, "mesh.edge_grading": "geometric"},
+           [{"mesh.refinement": 1}], {}, ("max_deflection",)),
 ]
 
 

@@ -117,6 +117,30 @@ def graded_fractions(length: float, h: float, h_edge: float,
     return out
 
 
+def power_fractions(n: int, beta: float) -> list[float]:
+    """Node positions (fractions of a side) graded toward both ends by the power map x = s^beta
+    / 2 over each half, s uniform in n cells: end cells (1/n)^beta / 2 of the side, middle ones
+    about beta / (2 n). Doubling n keeps every node (the meshes are nested) and shrinks the end
+    cells 2^beta times, not 2: the grading steepens toward the ends as it refines, which is
+    what keeps the full order where an edge is singular (Babuska's graded meshes)."""
+    half = [0.5 * (k / n) ** beta for k in range(1, n + 1)]
+    return half + [1.0 - x for x in half[-2::-1]] + [1.0]
+
+
+def power_edge_fractions(length: float, zone: float, n: int, beta: float,
+                         middle_cells: int) -> list[float]:
+    """Node positions (fractions of `length`) with power_fractions' grading over a zone `zone`
+    long at each end (n cells each, the nodes of a side 2 zone long) and `middle_cells`
+    uniform cells between; zone = length / 2 is power_fractions itself. Nested when n and
+    middle_cells double together."""
+    if middle_cells == 0 or length <= 2 * zone:
+        return power_fractions(n, beta)
+    end = [zone * (k / n) ** beta for k in range(1, n + 1)]  # up to zone
+    middle = [zone + (length - 2 * zone) * k / middle_cells for k in range(1, middle_cells)]
+    nodes = end + middle + [length - x for x in end[::-1]] + [length]
+    return [x / length for x in nodes]
+
+
 def subdivided(fractions: list[float], times: int) -> list[float]:
     """The same nodes with every cell split into 2**times equal cells: refinement that keeps
     a graded mesh's shape, so that a sequence of them is nested."""

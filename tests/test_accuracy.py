@@ -108,7 +108,7 @@ def test_3d_estimate_is_solved_first_and_starts_the_fine_solve(shared_tmp):
     from fsi.accuracy.estimate import coarser
     from fsi.devices import device_for
 
-    scene = demo("membrane_3d.toml", **{"mesh.plane_cells": 4, "solver.error_estimate": "on"})
+    scene = demo("membrane_3d.toml", **{"mesh.plane_cells": 8, "solver.error_estimate": "on"})
     summary = run(scene, shared_tmp, write_fields=False)
     est = summary["error_estimate"]
     assert est["status"] == "done" and "made first" in est["coarse_from"]

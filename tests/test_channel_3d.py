@@ -98,7 +98,7 @@ def test_hexahedra_membrane_alone_is_the_plate():
               "wall.youngs_modulus": 2e6, "mesh.edge_factor": 8.0, **HEX}
     channel, _, _ = solved(**common)
     solver = build(scenes.apply_overrides(scenes.load(ROOT / "demos" / "membrane_3d.toml"),
-                                          common))
+                                          {**common, "mesh.edge_grading": "geometric"}))
     solve_scene(solver)
     plate = observables(solver.disc)["max_deflection"]
     assert channel["max_deflection"] == pytest.approx(plate, rel=1e-6)

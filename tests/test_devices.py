@@ -52,12 +52,16 @@ def plate_nodes(**mesh):
             scene.geometry.L / scales.length)
 
 
+GEOMETRIC = {"mesh.edge_grading": "geometric"}
+
+
 @pytest.mark.parametrize("edge_factor", [4.0, 8.0])
 def test_membrane_hexahedra_are_graded_toward_the_clamped_edges(edge_factor):
     """At 16 plane cells the cells at x = -L/2 are h / edge_factor across (h = L / 16) and
     grow to about h in the middle. (On coarse meshes the graded cells fill the half before
     reaching h and are stretched to it: the edge cell is then up to 1.4 h / edge_factor.)"""
-    xs, _, L = plate_nodes(**{"mesh.plane_cells": 16, "mesh.edge_factor": edge_factor})
+    xs, _, L = plate_nodes(**{"mesh.plane_cells": 16, "mesh.edge_factor": edge_factor,
+                              **GEOMETRIC})
     h = L / 16
     assert xs[1] - xs[0] == pytest.approx(h / edge_factor, rel=1e-6)
     assert 0.95 * h < np.max(np.diff(xs)) <= h * (1 + 1e-9)
@@ -66,11 +70,53 @@ def test_membrane_hexahedra_are_graded_toward_the_clamped_edges(edge_factor):
 def test_membrane_refinement_splits_every_cell():
     """mesh.refinement = 1 halves every cell of the graded mesh and doubles the layers: the
     refined meshes are nested."""
-    coarse_x, coarse_z, _ = plate_nodes(**{"mesh.plane_cells": 4})
-    fine_x, fine_z, _ = plate_nodes(**{"mesh.plane_cells": 4, "mesh.refinement": 1})
+    coarse_x, coarse_z, _ = plate_nodes(**{"mesh.plane_cells": 4, **GEOMETRIC})
+    fine_x, fine_z, _ = plate_nodes(**{"mesh.plane_cells": 4, "mesh.refinement": 1, **GEOMETRIC})
     assert len(fine_x) == 2 * len(coarse_x) - 1 and len(fine_z) == 2 * len(coarse_z) - 1
     assert np.allclose(fine_x[::2], coarse_x, atol=1e-8)
     assert np.allclose(fine_z[::2], coarse_z, atol=1e-8)
+
+
+def test_membrane_power_grading_steepens_as_it_refines():
+    """mesh.edge_grading = 'power' (the demo's): x = s^2 over each half side, plane_cells / 2
+    cells a half, so the end cell is (L / 2) / n^2 and the middle ones about L / n, with a
+    node on the centreline; mesh.refinement doubles n (and the layers): every node kept, the
+    end cell 4 times smaller, not 2."""
+    coarse_x, coarse_z, L = plate_nodes(**{"mesh.plane_cells": 8})
+    fine_x, fine_z, _ = plate_nodes(**{"mesh.plane_cells": 8, "mesh.refinement": 1})
+    n = 4
+    assert len(coarse_x) == 2 * n + 1 and np.min(np.abs(coarse_x)) < 1e-12
+    assert coarse_x[1] - coarse_x[0] == pytest.approx(L / 2 / n**2, rel=1e-6)
+    assert np.max(np.diff(coarse_x)) == pytest.approx(L / 2 * (1 - ((n - 1) / n) ** 2))
+    assert len(fine_x) == 2 * len(coarse_x) - 1 and np.allclose(fine_x[::2], coarse_x, atol=1e-8)
+    assert (fine_x[1] - fine_x[0]) == pytest.approx((coarse_x[1] - coarse_x[0]) / 4, rel=1e-6)
+    assert np.allclose(fine_z[::2], coarse_z, atol=1e-8) and len(fine_z) == 3  # 1 layer, 2
+
+
+def test_membrane_power_grading_of_the_longer_side():
+    """Along the longer side: end zones half the shorter side long, graded as its halves (the
+    same cells at the clamped edges), uniform cells between, at most twice the shorter side's
+    middle cell, an even count of them (a node at y = 0); nested under refinement."""
+    from fsi.devices.membrane_3d import POWER_LONG_ASPECT
+
+    def plan_y(**mesh):
+        scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / "membrane_3d.toml"), {
+            "geometry.W": 3e-3, "mesh.membrane_cells": 1, "mesh.plane_cells": 8, **mesh})
+        device = device_for(scene)
+        x = device.build(scene, device.scales(scene, device.physics(scene)),
+                         MPI.COMM_WORLD).mesh.mesh.geometry.x
+        g = np.concatenate(MPI.COMM_WORLD.allgather(x))
+        return np.unique(np.round(g[:, 0], 9)), np.unique(np.round(g[:, 1], 9))
+
+    xs, ys = plan_y()
+    short_cells, long_cells = np.diff(xs), np.diff(ys)
+    assert np.allclose(long_cells[:4], short_cells[:4], rtol=1e-6)  # the end zone
+    middle = long_cells[4:-4]
+    assert np.allclose(middle, middle[0]) and len(middle) % 2 == 0
+    assert middle[0] <= POWER_LONG_ASPECT * 2 * (xs[-1] - xs[0]) / (2 * 4) * (1 + 1e-9)
+    assert np.min(np.abs(ys)) < 1e-12
+    _, fine_ys = plan_y(**{"mesh.refinement": 1})
+    assert np.allclose(fine_ys[::2], ys, atol=1e-8)
 
 
 def test_a_mesh_key_the_device_does_not_read_is_named(caplog):

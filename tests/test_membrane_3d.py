@@ -16,8 +16,10 @@ from fsi.solve import build, solve_scene
 from conftest import ROOT, env_for_subprocess
 
 DEMO = ROOT / "demos" / "membrane_3d.toml"
-# The earlier default's layers and edge factor, on which the numbers quoted below were measured.
-TWO_LAYERS = {"mesh.membrane_cells": 2, "mesh.edge_factor": 8.0}
+# The earlier default's grading, layers and edge factor, on which the numbers quoted below were
+# measured.
+TWO_LAYERS = {"mesh.edge_grading": "geometric", "mesh.membrane_cells": 2,
+              "mesh.edge_factor": 8.0}
 
 
 def deflection(path=DEMO, **overrides):
@@ -39,8 +41,8 @@ def plate_coefficient(nu, **mesh):
 
 def test_thin_clamped_square_plate_matches_plate_theory():
     """w_max = alpha q a^4 / D, alpha = 0.00126532 (b/a = 1), small deflection (w = t/20)."""
-    assert plate_coefficient(0.3, **{"mesh.plane_cells": 8}) == pytest.approx(0.00126532,
-                                                                              rel=0.02)
+    assert plate_coefficient(0.3, **{"mesh.plane_cells": 12}) == pytest.approx(0.00126532,
+                                                                               rel=0.01)
 
 
 @pytest.mark.parametrize("nu, rate", [(0.495, 1.7), (0.5, 1.4)])
@@ -56,13 +58,29 @@ def test_graded_hexahedra_converge_near_incompressibility(nu, rate):
     assert errors[1] < 0.025
 
 
+@pytest.mark.parametrize("nu", [0.495, 0.5])
+def test_power_graded_hexahedra_converge_at_third_order(nu):
+    """The demo's power grading (x = s^2 over each half side) refined from 4 plane cells and
+    one layer: every count doubles, the end cells shrink 4 times. Measured against plate
+    theory -25.16, -2.65, -0.26 % at nu = 0.495 and -27.87, -3.85, -0.49 % at nu = 0.5;
+    order of the differences 3.24 and 2.84 (the geometric grading's nested family 1.73 and
+    1.46, above). Differences, not the errors against the plate, give the order: the 3D plate
+    has its own limit (shear, stretching) a little off Kirchhoff's."""
+    alphas = [plate_coefficient(nu, **{"mesh.plane_cells": 4, "mesh.membrane_cells": 1,
+                                       "mesh.refinement": r}) for r in (0, 1, 2)]
+    order = math.log2(abs(alphas[1] - alphas[0]) / abs(alphas[2] - alphas[1]))
+    assert order > 2.5
+    assert abs(alphas[2] / 0.00126532 - 1) < 0.006
+
+
 def test_wide_membrane_matches_the_plane_strain_model():
-    """At W = 6L the 3D centre deflection is the 2D (infinitely wide) one; measured -0.11 %
-    on this coarse mesh (4 plane cells), -0.075 % at the demo's 6 (docs/performance.md).
-    A narrow membrane is held by its short side instead."""
+    """At W = 6L the 3D centre deflection is the 2D (infinitely wide) one; measured -0.26 %
+    on this coarse mesh (8 plane cells), -0.067 % at the demo's 20 (docs/performance.md;
+    against the 2D model refined twice). A narrow membrane is held by its short side
+    instead."""
     common = {"wall.youngs_modulus": 2e6, "wall.poisson_ratio": 0.495,
               "load.external_pressure": 10e3}
-    d3 = deflection(**common, **{"geometry.W": 6e-3, "mesh.plane_cells": 4})
+    d3 = deflection(**common, **{"geometry.W": 6e-3, "mesh.plane_cells": 8})
     d2 = deflection(ROOT / "demos" / "microchannel_2d.toml", **common,
                     **{"fluid.inlet_velocity": 0.0, "mesh.refinement": 1})
     assert d3 == pytest.approx(d2, rel=0.005)
@@ -76,7 +94,7 @@ def test_tetrahedra_remain_available():
                                        "mesh.membrane_cells": 2})
     assert tets == pytest.approx(0.00126532, rel=0.05)
     assert abs(tets / 0.00126532 - 1) > abs(
-        plate_coefficient(0.495, **{"mesh.plane_cells": 8}) / 0.00126532 - 1)
+        plate_coefficient(0.495, **{"mesh.plane_cells": 12}) / 0.00126532 - 1)
 
 
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="launches its own 2-rank run")

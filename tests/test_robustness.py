@@ -135,7 +135,8 @@ def test_newton_lost_above_its_start_stops_early():
     from fsi.solve.snes import LOST
 
     scene = scenes.load(ROOT / "demos" / "membrane_3d.toml", [
-        "geometry.W=1e-3", "mesh.plane_cells=2", "load.external_pressure=80e3"])
+        "geometry.W=1e-3", "mesh.plane_cells=2", "load.external_pressure=80e3",
+        "mesh.edge_grading=geometric", "mesh.edge_factor=16"])
     solver = build(scene)
     solver.disc.coefficients.set("ramp", 1.0)
     solver.disc.set_rest()

@@ -10,9 +10,11 @@ from .report import CaseResult, Check
 from .scenes import load, max_deflection
 
 PLATE_ALPHA = {1.0: 0.00126532, 1.5: 0.00219652, 2.0: 0.00253296}
-# The mesh this check was made on (the demo's until 2026-12-23, which has three layers and edge
-# factor 16 since): two layers through t, cells 8 times smaller at the clamped edges.
-TWO_LAYERS = {"mesh.membrane_cells": 2, "mesh.edge_factor": 8.0}
+# The mesh this check was made on (the demo's until 2026-12-23; since then three layers, and
+# the power grading since 2026-12-24): two layers through t, cells 8 times smaller at the
+# clamped edges (geometric grading).
+TWO_LAYERS = {"mesh.edge_grading": "geometric", "mesh.membrane_cells": 2,
+              "mesh.edge_factor": 8.0}
 
 
 def run(out: Path, quick: bool) -> CaseResult:

@@ -9,22 +9,32 @@ from fsi.devices.base import Device, Domain, cell_type, scaled_dims, size_factor
 from fsi.devices.sizes import TETS_PER_PRISM, Cells, graded_cells, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
-from geometry import Marker, build_membrane_3d, build_membrane_3d_hex
+from geometry import (Marker, build_membrane_3d, build_membrane_3d_hex,
+                      build_membrane_3d_power, power_plan)
 
 # Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): measured on
 # the clamped plate, graded hexahedra converge at order ~2, tetrahedra at 1.
 CELLS = "hexahedron"
 # The longer side's cells are at most this many times h (its middle varies slowly).
 LONG_ASPECT = 4.0
+# The same for the power grading, relative to the shorter side's middle cells: measured on the
+# wide membrane (W = 6 mm, 12 plane cells, 3 layers), 4 gave +0.12 % from the 2D plane-strain
+# deflection (a fourfold jump in size where the end zones meet the middle), 2 and 1 -0.088 %.
+POWER_LONG_ASPECT = 2.0
 
 
 def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     """mesh.plane_cells across the shorter side, mesh.membrane_cells layers through t; with
-    hexahedra the cells shrink mesh.edge_factor times toward the clamped edges."""
+    hexahedra the cells shrink toward the clamped edges: mesh.edge_factor times
+    (mesh.edge_grading = 'geometric') or by the power map of mesh.grading_exponent ('power')."""
     g, m, s = scene.geometry, scene.mesh, scales.length
     dims = scaled_dims(scene, scales)
     h = min(g.L, g.W) / s / m.plane_cells
-    if cell_type(scene, CELLS) == "hexahedron":  # refinement splits the graded mesh's cells: nested
+    if power_graded(scene):  # refinement doubles the cells: nested
+        mesh = build_membrane_3d_power(dims.L, g.W / s, dims.t, half_cells(scene),
+                                       m.grading_exponent, m.membrane_cells, m.refinement,
+                                       POWER_LONG_ASPECT, comm=comm)
+    elif cell_type(scene, CELLS) == "hexahedron":  # refinement splits the graded cells: nested
         mesh = build_membrane_3d_hex(dims.L, g.W / s, dims.t, h, h / m.edge_factor,
                                      m.membrane_cells, m.refinement, LONG_ASPECT,
                                      comm=comm)
@@ -32,6 +42,17 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
         mesh = build_membrane_3d(dims.L, g.W / s, dims.t, h * size_factor(scene),
                                  m.membrane_cells * 2**m.refinement, comm)
     return Domain(DEVICE, dims, mesh)
+
+
+def power_graded(scene: Scene) -> bool:
+    return (cell_type(scene, CELLS) == "hexahedron"
+            and scene.mesh.edge_grading == "power")
+
+
+def half_cells(scene: Scene) -> int:
+    """The power grading's cells over each half of the shorter side (plane_cells rounded up to
+    an even count: the middle has a node)."""
+    return max(1, -(-scene.mesh.plane_cells // 2))
 
 
 def cells(scene: Scene) -> Cells:
@@ -42,6 +63,12 @@ def cells(scene: Scene) -> Cells:
     L, W, t = g.L / g.H, g.W / g.H, g.t / g.H
     h = min(L, W) / m.plane_cells
     layers = m.membrane_cells * 2**m.refinement
+    if power_graded(scene):
+        n, beta, k = half_cells(scene), m.grading_exponent, 2**m.refinement
+        _, middle = power_plan(L, W, n, beta, POWER_LONG_ASPECT)
+        plan = (2 * n * k) * ((2 * n + middle) * k)
+        return Cells(fluid=0.0, solid=plan * layers, kind="hexahedron",
+                     smallest=min(0.5 * min(L, W) / (n * k) ** beta, t / layers) / max(L, W))
     if cell_type(scene, CELLS) == "hexahedron":
         short, long_ = min(L, W), max(L, W)
         plan = (graded_cells(short, h, h / m.edge_factor)
@@ -54,13 +81,23 @@ def cells(scene: Scene) -> Cells:
                  kind="tetrahedron", smallest=min(h, t / layers) / max(L, W))
 
 
+def _unread(scene: Scene) -> dict[str, str]:
+    if cell_type(scene, CELLS) != "hexahedron":
+        return {}
+    if power_graded(scene):
+        return {"edge_factor": "the power grading's end cells are set by mesh.plane_cells and "
+                               "mesh.grading_exponent"}
+    return {"grading_exponent": "it is read with mesh.edge_grading = 'power'"}
+
+
 DEVICE = Device(
     name="membrane-3d",
     summary="a plate L x W x t clamped on its four sides, pressure on top, no fluid",
     build=build,
     # H is the length scale of the scaled units (and of min_gap).
     geometry_keys=("H", "L", "t", "W"),
-    mesh_keys=("plane_cells", "cell_type", "edge_factor"),
+    mesh_keys=("plane_cells", "cell_type", "edge_factor", "edge_grading", "grading_exponent"),
+    unread=lambda scene: _unread(scene),
     cell_types=("hexahedron", "tetrahedron"),
     roles=(Marker.SOLID, Marker.INTERFACE, Marker.CLAMP, Marker.TOP),
     fluid=False,

@@ -38,6 +38,13 @@ def poisson(v):
     return None if 0 < v <= 0.5 else "must be in (0, 0.5]"
 
 
+def at_least(lo):
+    def check(v):
+        return None if v >= lo else f"must be >= {lo}"
+
+    return check
+
+
 def one_of(*choices):
     def check(v):
         return None if v in choices else f"must be one of {', '.join(map(repr, choices))}"

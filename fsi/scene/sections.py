@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from fsi.scene.fields import (contact_fraction, fraction, non_negative, one_of, param, poisson,
-                              positive, pseudo_poisson, section)
+from fsi.scene.fields import (at_least, contact_fraction, fraction, non_negative, one_of, param,
+                              poisson, positive, pseudo_poisson, section)
 
 
 @section
@@ -170,6 +170,21 @@ class Mesh:
     edge_factor: float = param(
         8.0, "-", "membrane-3d and channel-3d hexahedra, shallow-channel: plane cell size / "
         "cell size at the clamped edges (cells grow by 1.25 a cell away from them)", positive,
+    )
+    # Measured on the clamped plate's nested families (docs/performance.md, 3D thin walls):
+    # the geometric grading split uniformly converges at order 1.5 at nu = 0.5, the power
+    # grading (beta = 2) at about 3, its end cells shrinking 4 times a refinement.
+    edge_grading: str = param(
+        "geometric", "-", "membrane-3d hexahedra: 'geometric' (cells mesh.edge_factor times "
+        "smaller at the clamped edges, growing by 1.25 a cell; mesh.refinement splits each "
+        "cell) or 'power' (x = s^beta over each half side, mesh.plane_cells / 2 cells a half, "
+        "beta = mesh.grading_exponent; mesh.refinement doubles the cells, the end cells "
+        "shrinking 2^beta times: nested meshes that keep the order at the clamped edges)",
+        one_of("geometric", "power"),
+    )
+    grading_exponent: float = param(
+        2.0, "-", "membrane-3d, mesh.edge_grading = 'power': the exponent beta of the power "
+        "map (1: uniform cells)", at_least(1.0),
     )
     length_cells: int = param(
         8, "-", "shallow-channel: cells along the channel's length in its middle (they shrink "
