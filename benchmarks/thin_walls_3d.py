@@ -6,8 +6,10 @@ what cost. Candidates measured against each other on one machine in one run:
   edge factor 8 under plane-cell refinement, and under nested refinement (mesh.refinement
   splits every cell: the family whose observed order is the discretisation's own), two
   layers through t;
-- the demo's default since 2026-12-23: three layers, edge factor 16, under plane-cell
-  refinement;
+- three layers, edge factor 16 (the demo's from 2026-12-23), under plane-cell refinement;
+- the power grading (mesh.edge_grading = 'power', beta = 2: the demo's since 2026-12-24) under
+  nested refinement from 4 plane cells and one layer (every count doubled, the end cells four
+  times smaller), and with the demo's three layers under plane-cell refinement;
 against the thin clamped square plate's Kirchhoff coefficient (t/a = 0.02, small deflection,
 nu = 0.495 and the incompressible u-pi wall nu = 0.5), and the wide membrane (W = 6 mm = 6L,
 pe = 10 kPa, the paper's material) against the 2D plane-strain model (refined twice).
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import resource
 import subprocess
 import sys
@@ -35,22 +38,34 @@ ALPHA = 0.00126532  # clamped square plate, Kirchhoff (Timoshenko)
 E, T, A = 2e6, 20e-6, 1e-3
 
 TET = {"mesh.cell_type": "tetrahedron", "mesh.membrane_cells": 2}
-HEX = {"mesh.cell_type": "hexahedron", "mesh.edge_factor": 8.0, "mesh.membrane_cells": 2}
-LAYERS3 = {"mesh.cell_type": "hexahedron", "mesh.edge_factor": 16.0, "mesh.membrane_cells": 3}
-DEFAULT = "hexahedra, 3 layers, edge factor 16"
+GEOMETRIC = {"mesh.cell_type": "hexahedron", "mesh.edge_grading": "geometric"}
+HEX = {**GEOMETRIC, "mesh.edge_factor": 8.0, "mesh.membrane_cells": 2}
+LAYERS3 = {**GEOMETRIC, "mesh.edge_factor": 16.0, "mesh.membrane_cells": 3}
+POWER = {"mesh.cell_type": "hexahedron", "mesh.edge_grading": "power",
+         "mesh.grading_exponent": 2.0}
+POWER3 = {**POWER, "mesh.membrane_cells": 3}
+DEFAULT = "power grading, 3 layers (demo)"
 PLATE_CASES = (
     [("tetrahedra", n, {**TET, "mesh.plane_cells": n}) for n in (8, 16, 32)]
-    + [("hexahedra, edge factor 8", n, {**HEX, "mesh.plane_cells": n}) for n in (4, 8, 16)]
-    + [("hexahedra, nested from 2 cells", r, {**HEX, "mesh.plane_cells": 2,
+    + [("geometric, edge factor 8", n, {**HEX, "mesh.plane_cells": n}) for n in (4, 8, 16)]
+    + [("geometric, nested from 2 cells", r, {**HEX, "mesh.plane_cells": 2,
                                               "mesh.refinement": r}) for r in (0, 1, 2)]
-    + [(DEFAULT, n, {**LAYERS3, "mesh.plane_cells": n}) for n in (4, 8, 16)]
+    + [("geometric, 3 layers, edge factor 16", n, {**LAYERS3, "mesh.plane_cells": n})
+       for n in (4, 8, 16)]
+    + [("power, nested from 4 cells, 1 layer", r, {**POWER, "mesh.plane_cells": 4,
+                                                   "mesh.membrane_cells": 1,
+                                                   "mesh.refinement": r}) for r in (0, 1, 2)]
+    + [(DEFAULT, n, {**POWER3, "mesh.plane_cells": n}) for n in (12, 16, 20, 28)]
 )
 WIDE_CASES = ([("tetrahedra", 16, {**TET, "mesh.plane_cells": 16})]
-              + [("hexahedra, edge factor 8", n, {**HEX, "mesh.plane_cells": n})
+              + [("geometric, edge factor 8", n, {**HEX, "mesh.plane_cells": n})
                  for n in (4, 8, 16)]
-              + [(DEFAULT, n, {**LAYERS3, "mesh.plane_cells": n}) for n in (4, 6, 8)])
-QUICK = {"plate": [PLATE_CASES[0], PLATE_CASES[3], PLATE_CASES[6], PLATE_CASES[7]],
-         "wide": [WIDE_CASES[1]]}
+              + [("geometric, 3 layers, edge factor 16", n, {**LAYERS3, "mesh.plane_cells": n})
+                 for n in (4, 6, 8)]
+              + [(DEFAULT, n, {**POWER3, "mesh.plane_cells": n}) for n in (12, 16, 20)])
+QUICK = {"plate": [PLATE_CASES[0], PLATE_CASES[3], PLATE_CASES[12], PLATE_CASES[13],
+                   PLATE_CASES[14]],
+         "wide": [WIDE_CASES[7]]}
 
 
 def plate_overrides(nu: float) -> tuple[dict, float, float]:
@@ -122,7 +137,22 @@ def table(result: dict) -> str:
         lines.append(f"| {what} | {nu} | {r['family']} | {r['n']} | {r['dofs']:,} | "
                      f"{r['time_s']:.1f} s | {r['peak_memory_mb']:.0f} MB | "
                      f"{r['error']:+.3%} |")
+    orders = nested_orders(result["rows"])
+    if orders:
+        lines += ["", "Observed order of the nested families (log2 of the ratio of successive "
+                  "differences of alpha, refinement 0-1-2): " + "; ".join(orders) + "."]
     return "\n".join(lines)
+
+
+def nested_orders(rows: list[dict]) -> list[str]:
+    out = []
+    for family in dict.fromkeys(r["family"] for r in rows if "nested" in r["family"]):
+        for nu in (0.495, 0.5):
+            a = [r["alpha"] for r in rows if r["family"] == family and r.get("nu") == nu]
+            if len(a) == 3 and a[2] != a[1]:
+                out.append(f"{family}, ν = {nu:g}: "
+                           f"{math.log2(abs(a[1] - a[0]) / abs(a[2] - a[1])):.2f}")
+    return out
 
 
 def main(argv=None) -> dict:

@@ -13,7 +13,8 @@ from geometry import (Marker, build_membrane_3d, build_membrane_3d_hex,
                       build_membrane_3d_power, power_plan)
 
 # Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): measured on
-# the clamped plate, graded hexahedra converge at order ~2, tetrahedra at 1.
+# the clamped plate, graded hexahedra converge at order 1.5-3 (by their grading), tetrahedra
+# at 1.
 CELLS = "hexahedron"
 # The longer side's cells are at most this many times h (its middle varies slowly).
 LONG_ASPECT = 4.0
@@ -104,6 +105,8 @@ DEVICE = Device(
     wall_models=("neo-hookean", "saint-venant-kirchhoff"),
     cells=cells,
     # Graded Q2 hexahedra: order 2.0 on the 1 mm square membrane (docs/error_estimate.md;
-    # the clamped plate's nested family 1.5-1.7); P2 tetrahedra: 1.0 (docs/performance.md).
+    # the clamped plate's nested family 1.5-1.7 graded geometrically, 2.8-3.2 by the power
+    # map, where 2 keeps the estimate on the safe side: 1.1e-3 against the wide membrane's
+    # true 6.7e-4); P2 tetrahedra: 1.0 (docs/performance.md).
     order=lambda scene: 2.0 if cell_type(scene, CELLS) == "hexahedron" else 1.0,
 )
