@@ -134,11 +134,13 @@ TETS = {"mesh.cell_type": "tetrahedron", "mesh.membrane_cells": 2}  # 2 layers a
 FAMILIES = [
     ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS, tetrahedra)", MEMBRANE_3D,
      [(f"3D plane cells {n}", {"mesh.plane_cells": n, **TETS}) for n in (8, 16, 32)]),
-    # Nested refinement of the graded mesh (2 plane cells, 2 layers, edge factor 8).
-    ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS, graded hexahedra)", MEMBRANE_3D,
-     [(f"3D hexahedra, refinement {r}", {"mesh.plane_cells": 2, "mesh.refinement": r,
-                                          "mesh.membrane_cells": 2, "mesh.edge_factor": 8.0,
-                                          "mesh.edge_grading": "geometric"})
+    # Nested refinement of the demo's power-graded hexahedra from 4 plane cells and one layer
+    # (every count doubled, the end cells four times smaller). The geometric grading's nested
+    # family (2 plane cells, 2 layers, edge factor 8) reached 480k dofs at its third mesh.
+    ("3D membrane, W = 3 mm, pe = 10 kPa (MUMPS, power-graded hexahedra)", MEMBRANE_3D,
+     [(f"3D hexahedra, refinement {r}", {"mesh.plane_cells": 4, "mesh.refinement": r,
+                                          "mesh.membrane_cells": 1,
+                                          "mesh.edge_grading": "power"})
       for r in (0, 1, 2)]),
 ]
 
