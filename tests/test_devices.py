@@ -148,3 +148,20 @@ def test_a_mesh_key_the_device_does_not_read_is_named(caplog):
         for demo in sorted((ROOT / "demos").glob("*.toml")):
             device_for(scenes.load(demo))
     assert not [r for r in caplog.records if "not used by" in r.getMessage()]
+
+
+def test_the_grading_keys_the_chosen_grading_does_not_read_are_named(caplog):
+    """mesh.edge_factor means nothing to the power grading, mesh.grading_exponent nothing to
+    the geometric one: each is named in a warning (with why) where the other grading is on."""
+    import logging
+
+    demo = scenes.load(ROOT / "demos" / "membrane_3d.toml")
+    cases = [({"mesh.edge_factor": 4.0}, "mesh.edge_factor = 4.0"),
+             ({"mesh.edge_grading": "geometric", "mesh.grading_exponent": 3.0},
+              "mesh.grading_exponent = 3.0")]
+    for overrides, named in cases:
+        caplog.clear()
+        with caplog.at_level(logging.WARNING):
+            device_for(scenes.apply_overrides(demo, overrides))
+        said = [r.getMessage() for r in caplog.records if "not used by" in r.getMessage()]
+        assert len(said) == 1 and said[0].startswith(named) and "membrane-3d" in said[0]

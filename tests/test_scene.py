@@ -65,6 +65,8 @@ def checked(data):
         ({"solver": {"mesh_poisson_ratio": 0.5}}, "'solver.mesh_poisson_ratio' = 0.5"),
         ({"solver": {"mesh_poisson_ratio": -0.1}}, "'solver.mesh_poisson_ratio' = -0.1"),
         ({"mesh": {"cell_type": "prism"}}, "'mesh.cell_type' = 'prism'"),
+        ({"mesh": {"edge_grading": "exponential"}}, "'mesh.edge_grading' = 'exponential'"),
+        ({"mesh": {"grading_exponent": 0.5}}, "'mesh.grading_exponent' = 0.5"),
         ({"wall": {"model": "beam"}, "geometry": {"device": "membrane-3d"},
           "fluid": {"inlet_velocity": 0.0}}, "'wall.model' = 'beam'"),
         ({"geometry": {"device": "turek-hron", "H": 0.41}}, "'geometry.H' = 0.41"),
