@@ -127,6 +127,23 @@ def test_iterative_solver_matches_the_direct_one():
     assert iterative == pytest.approx(direct, rel=1e-6)
 
 
+def test_low_rank_factorisation_as_preconditioner_matches_the_exact_one():
+    """The README's recipe for large 3D walls: MUMPS's block low-rank factors (to 1e-4) as
+    GMRES's preconditioner gives the exact factorisation's deflection. (On a mesh this small
+    MUMPS compresses nothing and GMRES takes one iteration; at 400k dofs it takes 9-15,
+    docs/performance.md.)"""
+    coarse = {"geometry.W": 1e-3, "mesh.plane_cells": 4}
+    direct = deflection(**coarse)
+    blr = {"solver.petsc": {"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_max_it": 200,
+                            "mat_mumps_icntl_35": 2, "mat_mumps_cntl_7": 1e-4}}
+    solver = build(scenes.apply_overrides(scenes.load(DEMO), {**coarse, **blr}))
+    solve_scene(solver)
+    assert observables(solver.disc)["max_deflection"] == pytest.approx(direct, rel=1e-8)
+    ksp = solver.problem.snes.getKSP()
+    assert ksp.getType() == "gmres"
+    assert ksp.getPC().getFactorMatrix().getMumpsIcntl(35) == 2
+
+
 def test_iterative_solver_needs_a_deformable_solid_wall():
     scene = scenes.load(ROOT / "demos" / "microchannel_2d.toml",
                         ["solver.linear_solver=iterative", "wall.model=rigid"])
