@@ -165,3 +165,26 @@ def test_the_grading_keys_the_chosen_grading_does_not_read_are_named(caplog):
             device_for(scenes.apply_overrides(demo, overrides))
         said = [r.getMessage() for r in caplog.records if "not used by" in r.getMessage()]
         assert len(said) == 1 and said[0].startswith(named) and "membrane-3d" in said[0]
+
+
+def test_power_graded_edges_coarser_than_the_wall_is_thin_are_named(caplog):
+    """The power grading's end cells follow mesh.plane_cells, not t: where they exceed t / 2
+    (the thin plate at 12 plane cells: 0.69 t, 1.2 % low) the build says so and names the
+    plane cells that give t / 4; the demo (0.08 t) and the plate at 20 cells (0.25 t) not."""
+    import logging
+
+    demo = scenes.load(ROOT / "demos" / "membrane_3d.toml")
+    plate = {"geometry.t": 20e-6, "geometry.W": 1e-3, "mesh.membrane_cells": 1}
+    said = {}
+    for name, overrides in (("demo", {"mesh.membrane_cells": 1}),
+                            ("plate 12", {**plate, "mesh.plane_cells": 12}),
+                            ("plate 20", {**plate, "mesh.plane_cells": 20})):
+        scene = scenes.apply_overrides(demo, overrides)
+        device = device_for(scene)
+        caplog.clear()
+        with caplog.at_level(logging.WARNING):
+            device.build(scene, device.scales(scene, device.physics(scene)), MPI.COMM_WORLD)
+        said[name] = [r.getMessage() for r in caplog.records if "clamped edges" in r.getMessage()]
+    assert said["demo"] == [] and said["plate 20"] == []
+    assert len(said["plate 12"]) == 1 and "0.694 t" in said["plate 12"][0]
+    assert "mesh.plane_cells = 20 gives t / 4" in said["plate 12"][0]

@@ -3,6 +3,9 @@ top, no fluid."""
 
 from __future__ import annotations
 
+import logging
+import math
+
 from mpi4py import MPI
 
 from fsi.devices.base import Device, Domain, cell_type, scaled_dims, size_factor
@@ -16,6 +19,8 @@ from geometry import (Marker, build_membrane_3d, build_membrane_3d_hex,
 # the clamped plate, graded hexahedra converge at order 1.5-3 (by their grading), tetrahedra
 # at 1.
 CELLS = "hexahedron"
+log = logging.getLogger(__name__)
+
 # The longer side's cells are at most this many times h (its middle varies slowly).
 LONG_ASPECT = 4.0
 # The same for the power grading, relative to the shorter side's middle cells: measured on the
@@ -32,6 +37,7 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     dims = scaled_dims(scene, scales)
     h = min(g.L, g.W) / s / m.plane_cells
     if power_graded(scene):  # refinement doubles the cells: nested
+        _warn_coarse_edges(scene)
         mesh = build_membrane_3d_power(dims.L, g.W / s, dims.t, half_cells(scene),
                                        m.grading_exponent, m.membrane_cells, m.refinement,
                                        POWER_LONG_ASPECT, comm=comm)
@@ -48,6 +54,32 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
 def power_graded(scene: Scene) -> bool:
     return (cell_type(scene, CELLS) == "hexahedron"
             and scene.mesh.edge_grading == "power")
+
+
+# Measured on the thin clamped plate (t/a = 0.02, nu = 0.5, 3 layers): power-graded end
+# cells of 0.69 t, 0.39 t and 0.25 t give -1.20, -0.51 and -0.27 % against plate theory.
+EDGE_CELL_PER_T = 0.5
+
+
+def end_cell(scene: Scene) -> float:
+    """The power grading's cell at the clamped edges (m): (min(L, W) / 2) / n^beta."""
+    g, m = scene.geometry, scene.mesh
+    n = half_cells(scene) * 2**m.refinement
+    return 0.5 * min(g.L, g.W) / n**m.grading_exponent
+
+
+def _warn_coarse_edges(scene: Scene) -> None:
+    """The clamped edges carry bending boundary layers about t wide: the power grading's end
+    cells follow the plane cells, not t, so a thinner wall can leave them coarse."""
+    g, m = scene.geometry, scene.mesh
+    edge = end_cell(scene)
+    if edge > EDGE_CELL_PER_T * g.t:
+        need = 2 * math.ceil((0.5 * min(g.L, g.W) / (EDGE_CELL_PER_T * g.t / 2))
+                             ** (1 / m.grading_exponent) / 2**m.refinement)
+        log.warning("mesh.plane_cells = %d: the cells at the clamped edges are %.3g t across "
+                    "(t = geometry.t = %g m), more than %g t: the bending boundary layers there "
+                    "are under-resolved (the thin plate 1.2 %% low at 0.69 t); mesh.plane_cells "
+                    "= %d gives t / 4", m.plane_cells, edge / g.t, g.t, EDGE_CELL_PER_T, need)
 
 
 def half_cells(scene: Scene) -> int:
