@@ -20,11 +20,15 @@ complement of this plate; a preconditioner that is robust in t/L is the open pro
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 from dolfinx import fem
 from petsc4py import PETSc
 
 from fsi.solve.snes import DIRECT_ONLY
+
+log = logging.getLogger(__name__)
 
 ITERATIVE_OPTIONS = {
     "ksp_type": "fgmres",
@@ -86,6 +90,14 @@ def use_iterative(problem, disc, user_options=()) -> None:
     """Switch `problem` (a NonlinearProblem of `disc`, on a mixed (u, pi) space) to the field
     split; keys in user_options (the scene's solver.petsc) keep the user's values."""
     W = disc.state.function_space
+    if W.mesh.topology.cell_name() == "hexahedron":
+        # Measured 2026-12-24 on the 3D membrane demo's power-graded mesh (55k dofs): 500
+        # Krylov iterations without converging at the first load step, the continuation cut
+        # to 1/256 of the load and stopped; on the geometric grading 2x the tetrahedra's.
+        log.warning("solver.linear_solver = 'iterative' on hexahedra: this field split is not "
+                    "built for thin hexahedral walls (on the 3D membrane demo's mesh it does "
+                    "not converge); MUMPS, the default, or its block low-rank recipe (README) "
+                    "solve them")
     displacement, pressure = disc.parts["displacement"], disc.parts["solid_pressure"]
     comm = W.mesh.comm
     owned = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
