@@ -5,7 +5,8 @@ dofs, 1 against 2 MPI ranks, for the direct (MUMPS) and the iterative solver.
                                     [--docs docs/performance.md] [--only "channel 8 kPa"]
     make scaling
 
-Cases: the 3D membrane (demos/membrane_3d.toml, W = 3 mm, 10 kPa) refined in its plane, and
+Cases: the 3D membrane (demos/membrane_3d.toml, W = 3 mm, 10 kPa) on tetrahedra refined in its
+plane and on the demo's own hexahedra (direct and block low-rank), and
 the 3D channel (demos/channel_3d.toml), as it is (no chamber pressure) and with the membrane
 pushed in by 8 kPa, direct and iterative (fsi/solve/coupled_split.py). Each case runs in its own
 `mpirun -n N` process after an untimed warm-up solve on a tiny mesh (so JIT compilation is not
@@ -60,6 +61,13 @@ CASES = (
            ("0.033 mm cells", FINEST, (("direct", 1), ("iterative", 1))))
        for solver, r in runs]
 )
+# The demo's own mesh (power-graded hexahedra, 55k dofs), where the field split does not
+# converge (docs/performance.md): MUMPS exact, and its block low-rank factors under GMRES
+# (the README's recipe for large walls; at 400k dofs measured in docs/performance.md).
+LOW_RANK = {"solver.petsc": {"ksp_type": "gmres", "ksp_rtol": 1e-10, "ksp_max_it": 200,
+                             "mat_mumps_icntl_35": 2, "mat_mumps_cntl_7": 1e-4}}
+CASES += ([("membrane, demo's hexahedra, direct", MEMBRANE, {}, r) for r in (1, 2)]
+          + [("membrane, demo's hexahedra, low-rank", MEMBRANE, LOW_RANK, 1)])
 QUICK = [c for c in CASES if "4 plane" in c[0] and c[3] == 1] + [
     (f"channel 8 kPa, coarse, {solver}", CHANNEL,
      {**PUSHED, **TETS, "mesh.plane_cells": 2, "mesh.fluid_cells": 1, "mesh.membrane_cells": 1,
@@ -145,8 +153,9 @@ def _compare(rows: list[dict]) -> None:
         one = next((o for o in rows if o["case"] == r["case"] and o["ranks"] == 1), None)
         if one is not None and r["ranks"] > 1:
             r["vs_one_rank"] = f"{abs(r[_deflection(r)] / one[_deflection(r)] - 1):.1e}"
-        direct = next((o for o in rows if "iterative" in r["case"] and o["ranks"] == 1
-                       and o["case"] == r["case"].replace("iterative", "direct")), None)
+        solver = next((w for w in ("iterative", "low-rank") if w in r["case"]), None)
+        direct = next((o for o in rows if solver and o["ranks"] == 1
+                       and o["case"] == r["case"].replace(solver, "direct")), None)
         if direct is not None:
             r["vs_direct"] = f"{_gap(r, direct):.1e}"
 
