@@ -368,3 +368,24 @@ def test_fit_command_writes_its_results(shared_tmp, comm):
     lo, hi = result["parameters"]["wall.youngs_modulus"]["interval95"]
     assert lo < result["parameters"]["wall.youngs_modulus"]["value"] < hi
     assert (out / "fit.png").stat().st_size > 1000
+
+
+def test_mesh_advice_is_about_the_runs_own_mesh(shared_tmp, caplog):
+    """The estimate's coarser mesh (every count halved) is built without the device's advice:
+    a thin plate at 16 plane cells (end cells 0.39 t) is not told its cells are coarse because
+    the coarse copy's are (1.56 t); at 12 (0.69 t) it is told once, with its own count."""
+    import logging
+
+    plate = {"geometry.t": 20e-6, "geometry.W": 1e-3, "load.external_pressure": 100.0,
+             "solver.error_estimate": "on"}
+    said = {}
+    for cells in (16, 12):
+        caplog.clear()
+        with caplog.at_level(logging.WARNING):
+            summary = run(demo("membrane_3d.toml", **plate, **{"mesh.plane_cells": cells}),
+                          shared_tmp / f"advice{cells}", write_fields=False)
+        assert summary["error_estimate"]["status"] == "done"
+        said[cells] = [r.getMessage() for r in caplog.records
+                       if "clamped edges" in r.getMessage()]
+    assert said[16] == []
+    assert len(said[12]) == 1 and said[12][0].startswith("mesh.plane_cells = 12:")

@@ -22,6 +22,7 @@ import time
 from mpi4py import MPI
 
 from fsi.devices import Device, device_for
+from fsi.devices.base import without_mesh_advice
 from fsi.report.observables import observables
 from fsi.scene import CONTINUABLE, Scene, SceneError, apply_overrides, at_sweep_value
 from fsi.solve import build, solve_scene
@@ -167,7 +168,14 @@ def coarse_rows(coarse: Scene, values: list, comm: MPI.Comm, initial=None, solve
     """The observables of the coarse scene at the run's sweep values (one row for a single
     solve), solved as the run solved them (a single solve from `initial`, the fine mesh's
     solution, where given), and the coarse mesh's unknowns. solved(solver): called with
-    the coarse solver of a single solve or a continuation once it has solved."""
+    the coarse solver of a single solve or a continuation once it has solved. The coarse
+    mesh is built without the device's advice on it (that is for the run's own mesh)."""
+    with without_mesh_advice():
+        return _coarse_rows(coarse, values, comm, initial, solved)
+
+
+def _coarse_rows(coarse: Scene, values: list, comm: MPI.Comm, initial, solved
+                 ) -> tuple[list[dict], int]:
     sw = coarse.sweep
     rows: list[dict] = []
 

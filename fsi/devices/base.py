@@ -4,6 +4,8 @@ conditions, the scene keys it accepts and its observables; `fsi.devices` maps
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import logging
 from dataclasses import dataclass, field
@@ -60,6 +62,21 @@ def channel_conditions(W, result: MeshResult, coefficients, domain: Domain, scen
     if domain.half_width:
         bcs += mirror_conditions([Wv, Wu], result)
     return bcs
+
+
+# Advice on a scene's own mesh (cells too coarse for its wall, say) is about the mesh the user
+# asked for: the error estimate's coarser copy of it is built without (fsi.accuracy.estimate),
+# or its advice would name that copy's halved cell counts.
+MESH_ADVICE: contextvars.ContextVar[bool] = contextvars.ContextVar("mesh_advice", default=True)
+
+
+@contextlib.contextmanager
+def without_mesh_advice():
+    token = MESH_ADVICE.set(False)
+    try:
+        yield
+    finally:
+        MESH_ADVICE.reset(token)
 
 
 def _warn_unread(device: str, mesh: Mesh, keys: list[str], why: str = "") -> None:

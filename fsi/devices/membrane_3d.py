@@ -8,7 +8,8 @@ import math
 
 from mpi4py import MPI
 
-from fsi.devices.base import Device, Domain, cell_type, scaled_dims, size_factor
+from fsi.devices.base import (MESH_ADVICE, Device, Domain, cell_type, scaled_dims,
+                              size_factor)
 from fsi.devices.sizes import TETS_PER_PRISM, Cells, graded_cells, triangles
 from fsi.scene import Scene
 from fsi.scene.physics import Scales
@@ -37,7 +38,8 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     dims = scaled_dims(scene, scales)
     h = min(g.L, g.W) / s / m.plane_cells
     if power_graded(scene):  # refinement doubles the cells: nested
-        _warn_coarse_edges(scene)
+        if MESH_ADVICE.get():
+            _warn_coarse_edges(scene)
         mesh = build_membrane_3d_power(dims.L, g.W / s, dims.t, half_cells(scene),
                                        m.grading_exponent, m.membrane_cells, m.refinement,
                                        POWER_LONG_ASPECT, comm=comm)
