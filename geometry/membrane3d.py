@@ -62,7 +62,7 @@ def build_membrane_3d_hex(L: float, W: float, t: float, h: float, h_edge: float,
     return _extruded_plate(L, W, t, fx, fy, layers * 2**refinement, comm)
 
 
-def power_plan(L: float, W: float, n: int, beta: float, long_aspect: float = 4.0
+def power_plan(L: float, W: float, n: int, beta: float, long_aspect: float = 2.0
                ) -> tuple[int, int]:
     """(cells in each end zone, uniform cells between) along the longer side of the power-graded
     plan: its end zones, half the shorter side long, graded as the shorter side's halves (the
@@ -78,7 +78,7 @@ def power_plan(L: float, W: float, n: int, beta: float, long_aspect: float = 4.0
 
 
 def build_membrane_3d_power(L: float, W: float, t: float, n: int, beta: float, layers: int,
-                            refinement: int = 0, long_aspect: float = 4.0,
+                            refinement: int = 0, long_aspect: float = 2.0,
                             comm: MPI.Comm = MPI.COMM_WORLD) -> MeshResult:
     """Structured hexahedra graded toward the clamped edges by a power map (power_fractions):
     n cells over each half of the shorter side, x = s^beta, and the longer side as power_plan

@@ -123,8 +123,13 @@ def power_fractions(n: int, beta: float) -> list[float]:
     about beta / (2 n). Doubling n keeps every node (the meshes are nested) and shrinks the end
     cells 2^beta times, not 2: the grading steepens toward the ends as it refines, which is
     what keeps the full order where an edge is singular (Babuska's graded meshes)."""
-    half = [0.5 * (k / n) ** beta for k in range(1, n + 1)]
+    half = _power_zone(0.5, n, beta)
     return half + [1.0 - x for x in half[-2::-1]] + [1.0]
+
+
+def _power_zone(zone: float, n: int, beta: float) -> list[float]:
+    """The nodes after 0 of a zone `zone` long graded toward 0: zone (k/n)^beta, k = 1 .. n."""
+    return [zone * (k / n) ** beta for k in range(1, n + 1)]
 
 
 def power_edge_fractions(length: float, zone: float, n: int, beta: float,
@@ -135,7 +140,7 @@ def power_edge_fractions(length: float, zone: float, n: int, beta: float,
     middle_cells double together."""
     if middle_cells == 0 or length <= 2 * zone:
         return power_fractions(n, beta)
-    end = [zone * (k / n) ** beta for k in range(1, n + 1)]  # up to zone
+    end = _power_zone(zone, n, beta)
     middle = [zone + (length - 2 * zone) * k / middle_cells for k in range(1, middle_cells)]
     nodes = end + middle + [length - x for x in end[::-1]] + [length]
     return [x / length for x in nodes]

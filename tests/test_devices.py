@@ -91,6 +91,9 @@ def test_membrane_power_grading_steepens_as_it_refines():
     assert len(fine_x) == 2 * len(coarse_x) - 1 and np.allclose(fine_x[::2], coarse_x, atol=1e-8)
     assert (fine_x[1] - fine_x[0]) == pytest.approx((coarse_x[1] - coarse_x[0]) / 4, rel=1e-6)
     assert np.allclose(fine_z[::2], coarse_z, atol=1e-8) and len(fine_z) == 3  # 1 layer, 2
+    # The exponent is the scene's: beta = 3 makes the end cell (L / 2) / n^3.
+    cubic_x, _, _ = plate_nodes(**{"mesh.plane_cells": 8, "mesh.grading_exponent": 3.0})
+    assert cubic_x[1] - cubic_x[0] == pytest.approx(L / 2 / n**3, rel=1e-6)
 
 
 def test_membrane_power_grading_of_the_longer_side():
@@ -187,4 +190,4 @@ def test_power_graded_edges_coarser_than_the_wall_is_thin_are_named(caplog):
         said[name] = [r.getMessage() for r in caplog.records if "clamped edges" in r.getMessage()]
     assert said["demo"] == [] and said["plate 20"] == []
     assert len(said["plate 12"]) == 1 and "0.694 t" in said["plate 12"][0]
-    assert "mesh.plane_cells = 20 gives t / 4" in said["plate 12"][0]
+    assert "mesh.plane_cells = 20 gives 0.25 t" in said["plate 12"][0]

@@ -144,6 +144,24 @@ def test_low_rank_factorisation_as_preconditioner_matches_the_exact_one():
     assert ksp.getPC().getFactorMatrix().getMumpsIcntl(35) == 2
 
 
+def test_iterative_solver_on_hexahedra_says_it_is_not_built_for_them(caplog):
+    """On the demo's power-graded hexahedra the field split does not converge (measured:
+    docs/performance.md): asking for it there is answered with a warning naming the key."""
+    import logging
+
+    with caplog.at_level(logging.WARNING):
+        build(scenes.apply_overrides(scenes.load(DEMO), {
+            "mesh.plane_cells": 3, "solver.linear_solver": "iterative"}))
+    said = [r.getMessage() for r in caplog.records if "hexahedra" in r.getMessage()]
+    assert len(said) == 1 and said[0].startswith("solver.linear_solver = 'iterative'")
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        build(scenes.apply_overrides(scenes.load(DEMO), {
+            "mesh.plane_cells": 3, "mesh.cell_type": "tetrahedron",
+            "solver.linear_solver": "iterative"}))
+    assert not [r for r in caplog.records if "hexahedra" in r.getMessage()]
+
+
 def test_iterative_solver_needs_a_deformable_solid_wall():
     scene = scenes.load(ROOT / "demos" / "microchannel_2d.toml",
                         ["solver.linear_solver=iterative", "wall.model=rigid"])

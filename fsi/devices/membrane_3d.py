@@ -16,11 +16,12 @@ from fsi.scene.physics import Scales
 from geometry import (Marker, build_membrane_3d, build_membrane_3d_hex,
                       build_membrane_3d_power, power_plan)
 
+log = logging.getLogger(__name__)
+
 # Its cells where the scene leaves them to the device (mesh.cell_type = 'auto'): measured on
 # the clamped plate, graded hexahedra converge at order 1.5-3 (by their grading), tetrahedra
 # at 1.
 CELLS = "hexahedron"
-log = logging.getLogger(__name__)
 
 # The longer side's cells are at most this many times h (its middle varies slowly).
 LONG_ASPECT = 4.0
@@ -38,8 +39,7 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     dims = scaled_dims(scene, scales)
     h = min(g.L, g.W) / s / m.plane_cells
     if power_graded(scene):  # refinement doubles the cells: nested
-        if MESH_ADVICE.get():
-            _warn_coarse_edges(scene)
+        _warn_coarse_edges(scene)
         mesh = build_membrane_3d_power(dims.L, g.W / s, dims.t, half_cells(scene),
                                        m.grading_exponent, m.membrane_cells, m.refinement,
                                        POWER_LONG_ASPECT, comm=comm)
@@ -60,7 +60,9 @@ def power_graded(scene: Scene) -> bool:
 
 # Measured on the thin clamped plate (t/a = 0.02, nu = 0.5, 3 layers): power-graded end
 # cells of 0.69 t, 0.39 t and 0.25 t give -1.20, -0.51 and -0.27 % against plate theory.
+# Coarser than EDGE_CELL_PER_T is said, with the plane cells that give ADVISED_EDGE_CELL_PER_T.
 EDGE_CELL_PER_T = 0.5
+ADVISED_EDGE_CELL_PER_T = 0.25
 
 
 def end_cell(scene: Scene) -> float:
@@ -72,16 +74,18 @@ def end_cell(scene: Scene) -> float:
 
 def _warn_coarse_edges(scene: Scene) -> None:
     """The clamped edges carry bending boundary layers about t wide: the power grading's end
-    cells follow the plane cells, not t, so a thinner wall can leave them coarse."""
+    cells follow the plane cells, not t, so a thinner wall can leave them coarse. Said of the
+    run's own mesh only (not of the error estimate's coarser copy: MESH_ADVICE)."""
     g, m = scene.geometry, scene.mesh
     edge = end_cell(scene)
-    if edge > EDGE_CELL_PER_T * g.t:
-        need = 2 * math.ceil((0.5 * min(g.L, g.W) / (EDGE_CELL_PER_T * g.t / 2))
-                             ** (1 / m.grading_exponent) / 2**m.refinement)
+    if MESH_ADVICE.get() and edge > EDGE_CELL_PER_T * g.t:
+        n = (0.5 * min(g.L, g.W) / (ADVISED_EDGE_CELL_PER_T * g.t)) ** (1 / m.grading_exponent)
+        need = 2 * math.ceil(n / 2**m.refinement)
         log.warning("mesh.plane_cells = %d: the cells at the clamped edges are %.3g t across "
                     "(t = geometry.t = %g m), more than %g t: the bending boundary layers there "
                     "are under-resolved (the thin plate 1.2 %% low at 0.69 t); mesh.plane_cells "
-                    "= %d gives t / 4", m.plane_cells, edge / g.t, g.t, EDGE_CELL_PER_T, need)
+                    "= %d gives %g t", m.plane_cells, edge / g.t, g.t, EDGE_CELL_PER_T, need,
+                    ADVISED_EDGE_CELL_PER_T)
 
 
 def half_cells(scene: Scene) -> int:
@@ -99,11 +103,11 @@ def cells(scene: Scene) -> Cells:
     h = min(L, W) / m.plane_cells
     layers = m.membrane_cells * 2**m.refinement
     if power_graded(scene):
-        n, beta, k = half_cells(scene), m.grading_exponent, 2**m.refinement
-        _, middle = power_plan(L, W, n, beta, POWER_LONG_ASPECT)
+        n, k = half_cells(scene), 2**m.refinement
+        _, middle = power_plan(L, W, n, m.grading_exponent, POWER_LONG_ASPECT)
         plan = (2 * n * k) * ((2 * n + middle) * k)
         return Cells(fluid=0.0, solid=plan * layers, kind="hexahedron",
-                     smallest=min(0.5 * min(L, W) / (n * k) ** beta, t / layers) / max(L, W))
+                     smallest=min(end_cell(scene) / g.H, t / layers) / max(L, W))
     if cell_type(scene, CELLS) == "hexahedron":
         short, long_ = min(L, W), max(L, W)
         plan = (graded_cells(short, h, h / m.edge_factor)
@@ -132,7 +136,7 @@ DEVICE = Device(
     # H is the length scale of the scaled units (and of min_gap).
     geometry_keys=("H", "L", "t", "W"),
     mesh_keys=("plane_cells", "cell_type", "edge_factor", "edge_grading", "grading_exponent"),
-    unread=lambda scene: _unread(scene),
+    unread=_unread,
     cell_types=("hexahedron", "tetrahedron"),
     roles=(Marker.SOLID, Marker.INTERFACE, Marker.CLAMP, Marker.TOP),
     fluid=False,
