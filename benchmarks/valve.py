@@ -1,5 +1,5 @@
 """The 2D valve (demos/valve_2d.toml): its closing curve, the closing pressure's mesh
-convergence, and how far the default contact gap goes; writes docs/valve.md.
+convergence, and how far each mesh motion and contact gap carry it; writes docs/valve.md.
 
     scripts/fsi-env python benchmarks/valve.py [--smoke] [--out results/valve] [--docs F]
     make valve
@@ -24,12 +24,24 @@ NEAR = [0.0, 10e3, 16e3, 20e3, 21e3, 22e3, 22.5e3, 23e3, 23.5e3, 24e3, 24.5e3, 2
 MESHES = [("coarse (membrane_cells 1)", {"mesh.membrane_cells": 1}),
           ("default", {}),
           ("refinement 1", {"mesh.refinement": 1})]
-# (wall.contact_gap, solver.stiffening): the demo's last.
-GAPS = [(0.005, 0.0), (0.005, 0.5), (0.01, 0.5), (0.02, 0.5), (0.03, 0.5)]
+# How far the demo's sweep goes, by (solver.mesh_motion, wall.contact_gap, solver.stiffening):
+# the demo's first; then the neo-Hookean mesh motion (with the Poisson ratio 0 that serves it
+# best here) at the default gap and at the larger ones it needs (3 %: the demo before).
+NEO = {"solver.mesh_motion": "hyperelastic", "solver.mesh_poisson_ratio": 0.0}
+GAPS = [({}, 0.005, 0.0), ({}, 0.03, 0.0), (NEO, 0.005, 0.0), (NEO, 0.005, 0.5),
+        (NEO, 0.01, 0.5), (NEO, 0.02, 0.5), (NEO, 0.03, 0.5)]
+# Past 3 times: the demo swept on until it stops, and with a 3.9 times softer wall.
+BEYOND = [("demo", {"sweep.values": [0.0, 10e3, 20e3, 23e3, 26e3, 30e3, 40e3, 50e3, 60e3,
+                                      70e3, 75e3, 80e3, 85e3, 90e3]}),
+          ("wall.youngs_modulus = 0.5e6", {
+              "wall.youngs_modulus": 0.5e6,
+              "sweep.values": [0.0, 4e3, 6e3, 7e3, 8e3, 9e3, 10e3, 12e3, 14e3, 16e3, 18e3,
+                               20e3, 22e3, 24e3, 26e3]})]
 SMOKE = {"mesh.membrane_cells": 1, "geometry.Lu": 2e-3, "geometry.Ld": 2e-3,
          "sweep.values": [0.0, 15e3, 21e3, 23e3, 30e3]}
-# The flow against a mesh with every cell halved, up to where that mesh goes (it stalls past
-# 45 kPa); the other runs without the demo's error estimate, which doubles a run.
+# The flow against a mesh with every cell halved, up to where that mesh goes (its smaller cells
+# at the wall's clamped corners stop it at 46.6 kPa); the other runs without the demo's error
+# estimate, which doubles a run.
 REFINED_TO = 45e3
 NO_ESTIMATE = {"solver.error_estimate": "off"}
 
@@ -43,6 +55,18 @@ def fsi_run(out: Path, sets: dict, ranks: int = 1, demo: Path = DEMO) -> tuple[d
     t0 = time.perf_counter()
     subprocess.run(cmd, check=False)
     return json.loads((out / "summary.json").read_text()), time.perf_counter() - t0
+
+
+def reach(out: Path, sets: dict) -> dict:
+    """How far `fsi run` of the demo with `sets` goes: the last value it reached, its closing
+    pressure, their ratio, the least gap and what stopped it."""
+    s, _ = fsi_run(out, sets)
+    reached = s["sweep"][-1]["value"] if s["converged"] else s.get("last_converged")
+    closing = s.get("closing_pressure")
+    return {"converged": s["converged"], "reached_Pa": reached, "closing_pressure_Pa": closing,
+            "reached_over_closing": reached / closing if closing and reached else None,
+            "min_gap_m": min((r["min_gap"] for r in s["sweep"]), default=None),
+            "reason": s.get("reason"), "solve_time_s": s["solve_time_s"]}
 
 
 def main(argv=None) -> int:
@@ -113,25 +137,31 @@ def main(argv=None) -> int:
                                     else 100.0 * (p - finest) / finest)
     report["closing_pressure_convergence"] = conv
 
-    # The contact gap: how far the sweep goes, where it closes, what leaks at the end.
+    # The mesh motion and the contact gap: how far the sweep goes, where it closes.
     gaps = []
-    for gap, chi in GAPS[-1:] if args.smoke else GAPS:
-        s, wall = fsi_run(out / f"gap_{gap}_chi_{chi}", {**base, "wall.contact_gap": gap,
-                                                         "solver.stiffening": chi,
-                                                         **NO_ESTIMATE})
-        reached = s["sweep"][-1]["value"] if s["converged"] else s.get("last_converged")
-        closing = s.get("closing_pressure")
-        gaps.append({"contact_gap": gap, "stiffening": chi, "converged": s["converged"],
-                     "reached_Pa": reached, "closing_pressure_Pa": closing,
-                     "reached_over_closing": reached / closing if closing else None,
-                     "reason": s.get("reason"), "solve_time_s": s["solve_time_s"]})
+    for law, gap, chi in GAPS[:1] if args.smoke else GAPS:
+        sets = {**base, **law, "wall.contact_gap": gap, "solver.stiffening": chi, **NO_ESTIMATE}
+        name = law.get("solver.mesh_motion", "spine")
+        gaps.append({"mesh_motion": name, "contact_gap": gap, "stiffening": chi,
+                     **reach(out / f"gap_{gap}_{name}_chi_{chi}", sets)})
         print(gaps[-1])
     report["contact_gap"] = gaps
+    if not args.smoke:
+        report["beyond"] = [{"run": label, **reach(out / f"beyond_{k}", {**sets, **NO_ESTIMATE})}
+                            for k, (label, sets) in enumerate(BEYOND)]
+        print(report["beyond"])
     out.mkdir(parents=True, exist_ok=True)
     (out / "valve.json").write_text(json.dumps(report, indent=1))
     if args.docs:
         write_docs(args.docs, report)
     return 0
+
+
+REACH_COLUMNS = [("contact_gap", "contact gap / H"), ("stiffening", "stiffening"),
+                 ("converged", "whole sweep"), ("reached_Pa", "reached (Pa)"),
+                 ("closing_pressure_Pa", "closing pressure (Pa)"),
+                 ("reached_over_closing", "reached / closing"), ("min_gap_m", "least gap (m)"),
+                 ("reason", "stopped by"), ("solve_time_s", "solve s")]
 
 
 def write_docs(path: Path, report: dict) -> None:
@@ -170,14 +200,13 @@ def write_docs(path: Path, report: dict) -> None:
         table(report["closing_pressure_convergence"],
               [("mesh", "mesh"), ("dofs", "dofs"), ("closing_pressure_Pa", "closing pressure (Pa)"),
                ("vs_finest_percent", "vs the finest (%)"), ("solve_time_s", "solve s")]),
-        "", "The contact gap (the demo's sweep to 3 times its closing pressure; "
-        "stiffening: solver.stiffening; no error estimate):", "",
-        table(report["contact_gap"],
-              [("contact_gap", "contact gap / H"), ("stiffening", "stiffening"),
-               ("converged", "whole sweep"), ("reached_Pa", "reached (Pa)"),
-               ("closing_pressure_Pa", "closing pressure (Pa)"),
-               ("reached_over_closing", "reached / closing"), ("reason", "stopped by"),
-               ("solve_time_s", "solve s")]),
+        "", "The mesh motion and the contact gap (the demo's sweep to 70 kPa; mesh motion: "
+        "solver.mesh_motion, 'hyperelastic' with solver.mesh_poisson_ratio = 0; stiffening: "
+        "solver.stiffening; no error estimate):", "",
+        table(report["contact_gap"], [("mesh_motion", "mesh motion")] + REACH_COLUMNS),
+        *(["", "Past 3 times its closing pressure (the demo swept on until it stops):", "",
+           table(report["beyond"], [("run", "run")] + REACH_COLUMNS[2:])]
+          if "beyond" in report else []),
         "", end,
     ])
     if begin in text:

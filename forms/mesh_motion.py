@@ -28,6 +28,25 @@ def laplace(u, phi, k, dx):
     return k * ufl.inner(ufl.grad(u), ufl.grad(phi)) * dx
 
 
+def spine(u, phi, k, dx, along=1e-2):
+    """int k (Grad u K) : Grad phi dX, K = e e + along (I - e e), e the last axis (across the
+    channel).
+
+    A Laplace law that hardly couples neighbouring columns across the channel: each column
+    moves as a spine, its displacement nearly linear between the floor and the wall above it,
+    so a column the wall presses to the floor is squeezed evenly (every cell to the gap's
+    fraction of H) where an isotropic law folds its top cells over each other. With the floor
+    held it still shears the squeezed columns (the wall's underside slides along the floor
+    while the floor's nodes stay), so it is meant with the floor's nodes free to slide
+    (fsi.devices.base.channel_conditions); then `along` between 1e-4 and 1e-2 makes no
+    difference to how far a valve goes (docs/valve.md), and 1 (isotropic) fails early.
+    """
+    d = len(u)
+    e = ufl.unit_vector(d - 1, d)
+    K = ufl.outer(e, e) + along * (ufl.Identity(d) - ufl.outer(e, e))
+    return k * ufl.inner(ufl.grad(u) * K, ufl.grad(phi)) * dx
+
+
 def linear_elastic(u, phi, k, nu, dx):
     """int k sigma(u) : Grad phi dX, sigma = 2 eps + 2 nu/(1 - 2 nu) tr(eps) I (unit shear modulus)."""
     eps = ufl.sym(ufl.grad(u))

@@ -227,7 +227,7 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
             timed(solvers[0], on_value, values, report_first=not rows, initial=initial,
                   predictor=sweep_predictor(scene) if reduced is not None else None)
     except ContinuationError as err:
-        message = str(err) + contact_hint(solvers[-1].disc)
+        message = str(err) + contact_hint(solvers[-1].disc, solvers[-1].scene)
         results.write_json("summary.json", summary(
             converged=False, reason=err.report.message, last_converged=err.last_value,
             message=message))
@@ -260,36 +260,46 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
     return final, solvers[-1], rows
 
 
-def contact_hint(disc) -> str:
+def contact_hint(disc, scene: Scene) -> str:
     """What to try when a solve stopped with the wall at (or next to) the floor: the fluid
-    cells squeezed into the contact gap, and those at the clamped corners, are what stop a
-    valve (docs/valve.md); '' otherwise. `disc` holds the last converged state."""
+    cells squeezed into the contact gap, and the wall's at its clamped corners, are what stop
+    a valve (docs/valve.md); '' otherwise. `disc` holds the last converged state."""
     if disc.contact is None or not disc.domain.profile:
         return ""
     gap = disc.domain.dims.H - max_deflection(*membrane_profile(disc)) / disc.scales.length
     if gap > 3.0 * disc.contact.touching:
         return ""
-    return " The wall was at the floor: " + gap_advice(disc.contact.gap / disc.domain.dims.H)
+    return " The wall was at the floor: " + gap_advice(disc.contact.gap / disc.domain.dims.H,
+                                                        scene)
 
 
 # From this contact gap (a fraction of H) on, a larger one no longer carries the 2D valve demo
-# further: 3 % and 5 % stop at 82.2 and 83.1 kPa, and with a 3.9 times softer wall at 20.9 and
-# 21.1 kPa (docs/valve.md).
+# further with the neo-Hookean mesh motion: 3 % and 5 % stop at 82.2 and 83.1 kPa, and with a
+# 3.9 times softer wall at 20.9 and 21.1 kPa (docs/valve.md). With the spine mesh motion no
+# gap from the default 0.5 % on does (81.2 kPa at 0.5 %).
 GAP_THAT_HELPS = 0.03
 
 
-def gap_advice(fraction: float) -> str:
+def gap_advice(fraction: float, scene: Scene) -> str:
     """contact_hint's advice at a contact gap of `fraction` of H."""
-    if fraction < GAP_THAT_HELPS:
-        return (f"the fluid cells squeezed into the contact gap limit how far a valve goes; a "
-                f"larger wall.contact_gap carries it further (now {fraction:g}; "
-                "demos/valve_2d.toml's 0.03 with solver.stiffening = 0.5 reaches 3 times its "
-                "closing pressure, docs/valve.md).")
-    return (f"at this contact gap ({fraction:g} of H) a larger one no longer carries a valve "
-            "further, as measured on the 2D valve demo: there the wall's cells at its clamped "
-            "corners and the fluid's in the gap stop it at a control pressure of about 0.042 "
-            "times the wall's Young's modulus (3.8 times its closing pressure, 2.1 times with "
-            "a 3.9 times softer wall; docs/valve.md).")
+    if scene.solver.mesh_motion != "spine":
+        device, remedies = device_for(scene), []
+        kinds = device.column_cell_types(scene)
+        if kinds:
+            cells = "" if device.has_columns(scene) else f"mesh.cell_type = {kinds[0]!r} with "
+            remedies.append(f"{cells}solver.mesh_motion = 'spine' squeezes them evenly "
+                            "(demos/valve_2d.toml: to 3.5 times its closing pressure with the "
+                            "default gap)")
+        if fraction < GAP_THAT_HELPS:
+            remedies.append(f"a larger wall.contact_gap carries it further (now {fraction:g})")
+        if remedies:
+            return ("the fluid cells squeezed into the contact gap limit how far a valve goes; "
+                    + "; ".join(remedies) + "; docs/valve.md.")
+    return ("the wall's cells at its clamped corners stop it, as measured on the 2D valve demo: "
+            "at a control pressure of about 0.042 times the wall's Young's modulus (3.5 times "
+            "its closing pressure, 2.8 times with a 3.9 times softer wall), sooner on a finer "
+            "mesh, whose corner cells are smaller; a larger contact gap does not carry it "
+            f"further (now {fraction:g} of H; docs/valve.md).")
 
 
 def first_guess(scene: Scene, block: dict | None = None):

@@ -65,13 +65,15 @@ def test_paper_scene_on_quadrilaterals_converges_to_the_triangles():
 
 
 def test_valve_on_quadrilaterals_closes_under_the_lubrication_bound(shared_tmp, caplog):
-    """The valve demo (2 mm leads) on quadrilaterals with the default mesh motion (Poisson
-    ratio 0.2; the demo's 0 is tests/test_contact.py's): closes near the triangles' 21.8 kPa,
-    its leakage stays under the lubrication flow through its contact, and the run says what
-    the quadrilaterals' unchecked leakage is worth."""
+    """The valve demo (2 mm leads) on quadrilaterals with the default mesh motion (neo-Hookean,
+    Poisson ratio 0.2) and a 3 % gap (the demo's spine motion and 0.5 % gap are
+    tests/test_contact.py's): closes near the triangles' 21.8 kPa, its leakage stays under the
+    lubrication flow through its contact, and the run says what the quadrilaterals'
+    unchecked leakage is worth."""
     from fsi.report.contact import UNCHECKED_LEAKAGE_QUADS
 
-    s = run(valve(**QUADS, **{"solver.mesh_poisson_ratio": 0.2,
+    s = run(valve(**QUADS, **{"solver.mesh_motion": "hyperelastic", "wall.contact_gap": 0.03,
+                              "solver.mesh_poisson_ratio": 0.2,
                               "sweep.values": [0.0, 16e3, 20e3, 22e3, 24e3]}),
             shared_tmp / "quads", write_fields=False)
     assert s["converged"] and s["closed"] is True

@@ -16,7 +16,8 @@ from geometry import Marker
 H, L = 200e-6, 1e-3
 MPI_SELF = MPI.COMM_SELF
 # The valve demo on the channel's default triangles and mesh motion.
-TRIANGLES = {"mesh.cell_type": "triangle", "solver.mesh_poisson_ratio": 0.2}
+TRIANGLES = {"mesh.cell_type": "triangle", "solver.mesh_motion": "hyperelastic",
+             "solver.mesh_poisson_ratio": 0.2}
 
 
 def _solid_alone(**overrides):
@@ -105,13 +106,21 @@ def test_contact_in_3d_holds_the_gap_and_balances_the_load(comm):
     assert abs(obs["contact_force"] + clamps - load_total) <= 5e-3 * load_total
 
 
-def test_a_stopped_valve_is_offered_a_larger_gap_only_where_one_helps():
+def test_a_stopped_valve_is_offered_the_spine_law_or_a_larger_gap_where_either_helps():
     from fsi.run import GAP_THAT_HELPS, gap_advice
 
-    assert "a larger wall.contact_gap carries it further (now 0.005" in gap_advice(0.005)
-    for fraction in (GAP_THAT_HELPS, 0.05):
-        said = gap_advice(fraction)
-        assert "no longer carries" in said and "carries it further" not in said
+    neo = _valve(**{"solver.mesh_motion": "hyperelastic"})
+    said = gap_advice(0.005, neo)
+    assert "solver.mesh_motion = 'spine' squeezes them evenly" in said
+    assert "a larger wall.contact_gap carries it further (now 0.005" in said
+    said = gap_advice(0.005, _valve(**TRIANGLES))
+    assert "mesh.cell_type = 'quadrilateral' with solver.mesh_motion = 'spine'" in said
+    said = gap_advice(GAP_THAT_HELPS, neo)
+    assert "'spine'" in said and "carries it further" not in said
+    for fraction in (0.005, GAP_THAT_HELPS, 0.05):  # the spine law's limit: the wall's corners
+        said = gap_advice(fraction, _valve())
+        assert "clamped corners" in said and "does not carry it further" in said
+        assert "'spine'" not in said
 
 
 def test_contact_length_of_a_parabolic_gap():
@@ -237,10 +246,60 @@ def test_arclength_through_closure(shared_tmp):
         <= 5e-3 * natural["closing_pressure"]
 
 
+def test_valve_at_the_default_gap_goes_to_three_times_its_closing_pressure(shared_tmp, comm):
+    """The demo's spine mesh motion on a coarse mesh: every value of the sweep to 70 kPa, 3
+    times the closing pressure, converges with the default 0.5 % gap; the gap is held (to 5 %:
+    with flow the penalty gives a little under the syrup's pressure, 0.957 um of the 1 um on
+    this coarse mesh; without flow it holds to 1 %, as the onset test asserts), and the fluid
+    mesh's floor nodes have slid along the floor (their normal displacement held at 0) under
+    the closed valve."""
+    values = [0.0, 15e3, 20e3, 22e3, 23e3, 24e3, 26e3, 30e3, 40e3, 50e3, 60e3, 70e3]
+    scene = _valve(**{"mesh.membrane_cells": 1, "sweep.values": values})
+    assert scene.wall.contact_gap == 0.005 and scene.solver.mesh_motion == "spine"
+    s = run(scene, shared_tmp / "spine", write_fields=False)
+    assert s["converged"] and s["closed"] is True
+    assert values[-1] >= 3.0 * s["closing_pressure"] > 3.0 * 21e3
+    assert min(r["min_gap"] for r in s["sweep"]) >= 0.95 * 0.005 * H
+    solver = build(scene)
+    solve_scene(solver, values=[0.0, 20e3, 24e3, 30e3])
+    x = solver.disc.state
+    moved = []
+    for k in (0, 1):  # along the floor, normal to it
+        V, to_W = x.function_space.sub(2).sub(k).collapse()
+        on = fem.locate_dofs_geometrical(V, lambda p: np.isclose(p[1], 0.0))
+        local = np.abs(x.x.array[np.asarray(to_W)[on]])
+        moved.append(comm.allreduce(float(local.max(initial=0.0)), op=MPI.MAX))
+    assert moved[1] == 0.0 and moved[0] > 1e-3  # scaled by H
+
+
+def test_spine_mesh_motion_is_refused_without_columns():
+    """Only a mesh of columns over a floor takes it: the channel's quadrilaterals and
+    channel-3d's hexahedra; the channel's triangles and a device without floor are refused
+    with one line naming the key."""
+    from fsi.devices import device_for
+    from fsi.scene import apply_overrides, load
+    from conftest import ROOT
+
+    for scene, where in (
+            (_valve(**{"mesh.cell_type": "triangle"}), "take mesh.cell_type = 'quadrilateral'"),
+            (apply_overrides(load(ROOT / "demos" / "turek_fsi1.toml"),
+                             {"solver.mesh_motion": "spine"}), "'turek-hron' has no such mesh")):
+        with pytest.raises(SceneError) as err:
+            device_for(scene)
+        said = str(err.value)
+        assert "'solver.mesh_motion' = 'spine' is not for" in said and where in said
+        assert "\n" not in said
+    device_for(apply_overrides(load(ROOT / "demos" / "valve_3d.toml"),
+                               {"solver.mesh_motion": "spine"}))  # hexahedra: taken
+
+
 def test_valve_closes_in_time_to_its_steady_leakage(shared_tmp):
     """The control pressure stepped to 40 kPa at t = 0: the membrane closes in a few ms
-    (closing_time_s), and the leakage it settles to is the steady valve's at 40 kPa."""
-    coarse_40 = {"mesh.membrane_cells": 1, "load.external_pressure": 40e3}
+    (closing_time_s), and the leakage it settles to is the steady valve's at 40 kPa. With a
+    3 % gap: the squeeze film drains into the default 0.5 % one (1 um) about (6 / 1)^3 times
+    more slowly, past the 10 ms run (at 10 ms its flow still runs back out of the gap)."""
+    coarse_40 = {"mesh.membrane_cells": 1, "load.external_pressure": 40e3,
+                 "wall.contact_gap": 0.03}
     steady = run(_valve(**coarse_40, **{"sweep.values": [0.0, 20e3, 30e3, 40e3]}),
                  shared_tmp / "steady", write_fields=False)
     timed = run(_valve(**coarse_40, **{

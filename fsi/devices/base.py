@@ -11,7 +11,7 @@ import logging
 from dataclasses import dataclass, field
 from typing import Callable, Optional
 
-from fsi.fem.conditions import boundary_condition, mirror_conditions
+from fsi.fem.conditions import boundary_condition, held_on, mirror_conditions, split_facets
 from fsi.fem.inflow import inlet_conditions
 from fsi.scene import Geometry, Mesh, Scene, SceneError, Wall
 from fsi.scene.physics import Physics, Scales, choose_physics, choose_scales
@@ -56,12 +56,28 @@ def channel_conditions(W, result: MeshResult, coefficients, domain: Domain, scen
     Wv, Wu = W.sub(0), W.sub(2)
     rigid = [Marker.WALL, Marker.OBSTACLE, Marker.CLAMP]
     bcs = inlet_conditions(Wv, result, coefficients, domain.half_width) + [
-        boundary_condition(Wv, result, rigid),
-        boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET] + rigid),
-    ]
+        boundary_condition(Wv, result, rigid)]
+    if scene.solver.mesh_motion == "spine":
+        bcs += sliding_floor(Wu, result, domain)
+        rigid.remove(Marker.WALL)
+    bcs.append(boundary_condition(Wu, result, [Marker.INLET, Marker.OUTLET] + rigid))
     if domain.half_width:
         bcs += mirror_conditions([Wv, Wu], result)
     return bcs
+
+
+def sliding_floor(Wu, result: MeshResult, domain: Domain) -> list:
+    """The mesh held on the rigid walls but free to slide along the floor: only its normal
+    displacement held on a flat floor, and on a rounded duct's (a parabola across the width,
+    the same all along) its displacement across the flow too. A spine law's columns then
+    follow the wall above them sideways as a whole instead of shearing (forms.mesh_motion)."""
+    d = result.mesh.geometry.dim
+    floor = domain.floor
+    floor_facets, walls = split_facets(
+        result, Marker.WALL, (lambda y: 0.0 * y) if floor is None else floor.height)
+    held = [d - 1] if floor is None else [1, d - 1]
+    return [held_on(Wu, result, walls)] + [held_on(Wu.sub(k), result, floor_facets)
+                                          for k in held]
 
 
 # Advice on a scene's own mesh (cells too coarse for its wall, say) is about the mesh the user
@@ -121,6 +137,9 @@ class Device:
     # The wall's underside faces a flat rigid floor (the last coordinate = 0) that it may
     # touch: wall.contact_gap holds it off (fsi.discretisation.walls.floor_contact).
     floor: bool = False
+    # columns(scene): its mesh is stacked in columns across the channel, from the floor to the
+    # wall, that solver.mesh_motion = 'spine' moves each as a whole (structured cells).
+    columns: Optional[Callable[[Scene], bool]] = None
     # The reduced model's channel (fsi.reduced): its lengths from the inlet, each "rigid" (a
     # rigid duct) or "roof" (the compliant wall, centred on x = 0), and what the model's
     # cross-sections leave out of this device; None where the model does not apply.
@@ -205,8 +224,24 @@ class Device:
             raise SceneError(f"scene key 'mesh.cell_type' = {kind!r} is not for "
                              f"geometry.device = {self.name!r} (it takes 'auto', "
                              f"{', '.join(map(repr, self.cell_types))})")
+        if scene.solver.mesh_motion == "spine" and not self.has_columns(scene):
+            kinds = self.column_cell_types(scene)
+            where = (f"take mesh.cell_type = {' or '.join(map(repr, kinds))}" if kinds
+                     else f"geometry.device = {self.name!r} has no such mesh")
+            raise SceneError(f"scene key 'solver.mesh_motion' = 'spine' is not for this "
+                             f"scene's mesh: it needs a floor and cells stacked in columns "
+                             f"across the channel ({where})")
         if self.check is not None:
             self.check(scene)
+
+    def has_columns(self, scene: Scene) -> bool:
+        """The scene's mesh is stacked in columns from a floor to the wall (Device.columns)."""
+        return self.floor and self.columns is not None and self.columns(scene)
+
+    def column_cell_types(self, scene: Scene) -> list[str]:
+        """The mesh.cell_type values that would give this scene a mesh of columns."""
+        return [k for k in self.cell_types if self.has_columns(dataclasses.replace(
+            scene, mesh=dataclasses.replace(scene.mesh, cell_type=k)))]
 
 
 def scaled_dims(scene: Scene, scales: Scales, Lu: float = 0.0, Ld: float = 0.0) -> ChannelDims:

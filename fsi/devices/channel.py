@@ -140,6 +140,7 @@ DEVICE = Device(
     cells=cells,
     pressure_inlet=True,
     floor=True,
+    columns=lambda scene: cell_type(scene, CELLS) == "quadrilateral",
     sections=membrane_sections,
     roof_bends="along",
     # Halving every cell of the paper scene (m1 f1 -> m2 -> m4 -> m8, corner factor 8):

@@ -146,6 +146,7 @@ DEVICE = Device(
     check=_check,
     pressure_inlet=True,
     floor=True,
+    columns=lambda scene: cell_type(scene, CELLS) == "hexahedron",
     # Tetrahedra: not measured on a refinement series of this device; first order, the
     # tetrahedral membrane's, so that the estimate errs large. Hexahedra: faster than second
     # order on the demo (docs/channel_3d.md), taken as 2.

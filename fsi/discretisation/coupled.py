@@ -120,6 +120,8 @@ def mesh_motion_rows(u, phi, msh, scene, domain, dx):
         return mesh_motion.hyperelastic(u, phi, k, nu, dx)
     if law == "elastic":
         return mesh_motion.linear_elastic(u, phi, k, nu, dx)
+    if law == "spine":
+        return mesh_motion.spine(u, phi, k, dx)
     return mesh_motion.laplace(u, phi, k, dx)
 
 

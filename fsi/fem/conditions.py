@@ -25,6 +25,26 @@ def boundary_condition(W_sub, result: MeshResult, markers, value=None):
     return fem.dirichletbc(g, dofs, W_sub)
 
 
+def split_facets(result: MeshResult, marker: Marker, height) -> tuple[np.ndarray, np.ndarray]:
+    """The marked facets split into those on the surface x[-1] = height(x[1]) (a channel's
+    floor: height 0 where flat) and the rest."""
+    msh = result.mesh
+    found = facets(result, marker)
+    if not len(found):  # (entities_to_geometry divides by the entity count)
+        return found, found
+    nodes = msh.geometry.x[entities_to_geometry(msh, msh.topology.dim - 1, found, False)]
+    on = np.all(np.abs(nodes[..., msh.geometry.dim - 1] - height(nodes[..., 1])) < 1e-9, axis=1)
+    return found[on], found[~on]
+
+
+def held_on(W_sub, result: MeshResult, found: np.ndarray):
+    """W_sub = 0 on the given facets."""
+    V, _ = W_sub.collapse()
+    fdim = result.mesh.topology.dim - 1
+    dofs = fem.locate_dofs_topological((W_sub, V), fdim, found)
+    return fem.dirichletbc(fem.Function(V), dofs, W_sub)
+
+
 def mirror_conditions(vector_spaces, result) -> list:
     """No flux through the mirror plane y = 0 (zero y-component of each vector field); its
     tangential traction vanishes naturally, as on a plane of symmetry."""

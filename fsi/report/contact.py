@@ -72,12 +72,13 @@ UNCHECKED_LEAKAGE = (
     "number of a valve: on demos/valve_2d.toml's sweep on triangles it is 1.5-2 times that of "
     "a mesh with every cell halved (docs/valve.md); compare with mesh.refinement = 1, or the "
     "demo's mesh.cell_type = 'quadrilateral' (within about 2 % of its halved mesh)")
-# The same on quadrilaterals (measured on the demo's sweep from 22 to 45 kPa: 1.2-2.3 %; with
-# the default mesh motion, Poisson ratio 0.2, 4.5-7.1 % from 22 to 40 kPa).
+# The same on quadrilaterals (measured on the demo's sweep from 24 to 45 kPa against every cell
+# halved: 2.3-10 % with the spine mesh motion and the default 0.5 % gap, the demo's; 1.2-2.3 %
+# with a 3 % gap and the neo-Hookean motion at Poisson ratio 0, 4.5-7.1 % at its default 0.2).
 UNCHECKED_LEAKAGE_QUADS = (
     "the leakage through the closed valve has no error estimate: on demos/valve_2d.toml's "
-    "quadrilaterals it is 1.2-2.3 % above that of a mesh with every cell halved (4.5-7 % with "
-    "solver.mesh_poisson_ratio = 0.2; docs/valve.md); compare with mesh.refinement = 1")
+    "quadrilaterals (the default 0.5 % gap) it is 2.3-10 % above that of a mesh with every cell "
+    "halved (1.2-2.3 % with a 3 % gap; docs/valve.md); compare with mesh.refinement = 1")
 
 
 def contact_length(disc: Discretisation, X, d) -> float:

@@ -216,10 +216,15 @@ class Solver:
     _name = "solver"
     # Measured on the paper scene: 'hyperelastic' goes on to 56 kPa (gap 5.6 % of H) where
     # 'laplace' fails near 22 kPa, and it is no slower (docs/performance.md, robustness.md).
+    # 'spine' carries the valve demo's sweep with the default contact gap to 3.5 times its
+    # closing pressure where 'hyperelastic' stops at 1.24 times (docs/valve.md); on triangles
+    # it fails early (no columns), so it is refused there.
     mesh_motion: str = param(
-        "hyperelastic", "-", "fluid mesh extension: 'laplace', 'elastic' (linear pseudo-solid) or "
-        "'hyperelastic' (neo-Hookean pseudo-solid, resists inversion near collapse)",
-        one_of("laplace", "elastic", "hyperelastic"),
+        "hyperelastic", "-", "fluid mesh extension: 'laplace', 'elastic' (linear pseudo-solid), "
+        "'hyperelastic' (neo-Hookean pseudo-solid, resists inversion near collapse) or 'spine' "
+        "(each column of a structured mesh moves with the wall above it, sliding along the "
+        "floor: valves that close)",
+        one_of("laplace", "elastic", "hyperelastic", "spine"),
     )
     # Measured on the paper scene: 0.3 needs 62 Newton iterations (253 step cuts) from rest
     # without flow, 0.45 needs 67 with flow; 0.2 needs 7 and 5 (docs/robustness.md). On the
