@@ -295,11 +295,13 @@ def gap_advice(fraction: float, scene: Scene) -> str:
         if remedies:
             return ("the fluid cells squeezed into the contact gap limit how far a valve goes; "
                     + "; ".join(remedies) + "; docs/valve.md.")
-    return ("the wall's cells at its clamped corners stop it, as measured on the 2D valve demo: "
-            "at a control pressure of about 0.042 times the wall's Young's modulus (3.5 times "
-            "its closing pressure, 2.8 times with a 3.9 times softer wall), sooner on a finer "
-            "mesh, whose corner cells are smaller; a larger contact gap does not carry it "
-            f"further (now {fraction:g} of H; docs/valve.md).")
+    # What was measured on the demo, not a diagnosis of this run (a 3D valve may stop
+    # otherwise: the rounded duct's with the default gap diverges at 25.9 kPa).
+    return ("with the spine mesh motion the 2D valve demo stops where the wall's cells at its "
+            "clamped corners fold, at a control pressure of about 0.042 times the wall's "
+            "Young's modulus (3.5 times its closing pressure, 2.8 times with a 3.9 times softer "
+            "wall), sooner on a finer mesh, whose corner cells are smaller; a larger contact gap "
+            f"did not carry it further there (now {fraction:g} of H; docs/valve.md).")
 
 
 def first_guess(scene: Scene, block: dict | None = None):

@@ -119,7 +119,7 @@ def test_a_stopped_valve_is_offered_the_spine_law_or_a_larger_gap_where_either_h
     assert "'spine'" in said and "carries it further" not in said
     for fraction in (0.005, GAP_THAT_HELPS, 0.05):  # the spine law's limit: the wall's corners
         said = gap_advice(fraction, _valve())
-        assert "clamped corners" in said and "does not carry it further" in said
+        assert "clamped corners" in said and "did not carry it further" in said
         assert "'spine'" not in said
 
 
