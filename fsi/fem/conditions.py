@@ -18,11 +18,7 @@ def facets(result: MeshResult, *markers: Marker) -> np.ndarray:
 
 def boundary_condition(W_sub, result: MeshResult, markers, value=None):
     """u = value (a Function on the collapsed subspace, zero if None) on the marked facets."""
-    V, _ = W_sub.collapse()
-    g = fem.Function(V) if value is None else value
-    fdim = result.mesh.topology.dim - 1
-    dofs = fem.locate_dofs_topological((W_sub, V), fdim, facets(result, *markers))
-    return fem.dirichletbc(g, dofs, W_sub)
+    return held_on(W_sub, result, facets(result, *markers), value)
 
 
 def split_facets(result: MeshResult, marker: Marker, height) -> tuple[np.ndarray, np.ndarray]:
@@ -37,12 +33,13 @@ def split_facets(result: MeshResult, marker: Marker, height) -> tuple[np.ndarray
     return found[on], found[~on]
 
 
-def held_on(W_sub, result: MeshResult, found: np.ndarray):
-    """W_sub = 0 on the given facets."""
+def held_on(W_sub, result: MeshResult, found: np.ndarray, value=None):
+    """u = value (a Function on the collapsed subspace, zero if None) on the given facets."""
     V, _ = W_sub.collapse()
+    g = fem.Function(V) if value is None else value
     fdim = result.mesh.topology.dim - 1
     dofs = fem.locate_dofs_topological((W_sub, V), fdim, found)
-    return fem.dirichletbc(fem.Function(V), dofs, W_sub)
+    return fem.dirichletbc(g, dofs, W_sub)
 
 
 def mirror_conditions(vector_spaces, result) -> list:
