@@ -42,6 +42,8 @@ ITERATIVE = {"solver.linear_solver": "iterative"}
 PUSHED = {"load.external_pressure": 8e3}
 FINER = {"mesh.plane_cells": 10, "mesh.fluid_cells": 4, "mesh.membrane_cells": 2, **TETS}
 FINEST = {"mesh.plane_cells": 15, "mesh.fluid_cells": 6, "mesh.membrane_cells": 3, **TETS}
+# 456k dofs: the iterative solver about 8 GB (MUMPS, about twice that, failed in its one run).
+LARGER = {"mesh.plane_cells": 20, "mesh.fluid_cells": 8, "mesh.membrane_cells": 4, **TETS}
 # (name, scene, overrides, ranks)
 CASES = (
     [(f"membrane, {n} plane cells, direct", MEMBRANE, {"mesh.plane_cells": n, **PLATE_TETS}, r)
@@ -58,7 +60,8 @@ CASES = (
        for mesh, overrides, runs in (
            ("0.1 mm cells", COARSER, ((s, r) for s in ("direct", "iterative") for r in (1, 2))),
            ("0.05 mm cells", FINER, (("direct", 1), ("iterative", 1), ("iterative", 2))),
-           ("0.033 mm cells", FINEST, (("direct", 1), ("iterative", 1))))
+           ("0.033 mm cells", FINEST, (("direct", 1), ("iterative", 1))),
+           ("0.025 mm cells", LARGER, (("iterative", 1),)))
        for solver, r in runs]
 )
 # The demo's own mesh (power-graded hexahedra, 55k dofs), where the field split does not
@@ -113,7 +116,10 @@ def measure(scene_file: Path, overrides: dict) -> dict:
 def _child(scene_file: Path, overrides: dict, ranks: int) -> dict:
     cmd = ["mpirun", "-n", str(ranks), sys.executable, __file__, "--child", str(scene_file),
            json.dumps(overrides)]
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    run = subprocess.run(cmd, capture_output=True, text=True)
+    if run.returncode:  # say why (the traceback's last lines), not only that it failed
+        sys.exit(f"{' '.join(cmd[-2:])} failed: " + " | ".join(run.stderr.splitlines()[-3:]))
+    out = run.stdout
     # The last JSON line (PETSc may print its warnings about unused options after it).
     return json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
 

@@ -56,3 +56,14 @@ def outflow(v, psi, eta, p_out, n, ds):
     """
     traction = eta * ufl.grad(v).T * n - p_out * n
     return -ufl.inner(traction, psi) * ds
+
+
+def pressure_mass(p, q, dx):
+    """int p q dX: the fluid's pressure Schur complement at short wavelengths, times eta."""
+    return p * q * dx
+
+
+def pressure_stiffness(p, q, dx):
+    """int Grad p . Grad q dX: at wavelengths long beside the channel's height the Schur
+    complement is the lubrication operator, this times eta H^2 / 12 (times the duct's c(W/H))."""
+    return ufl.inner(ufl.grad(p), ufl.grad(q)) * dx

@@ -162,14 +162,14 @@ def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
     assert out["pressure_drop"] < rigid["pressure_drop"] < pushed["pressure_drop"]
 
 
-def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
+def test_iterative_solver_matches_mumps_and_its_iterations_stay_bounded():
     """The swapped-rows field split (fsi/solve/coupled_split.py) on the coupled channel with the
     membrane pushed in, on tetrahedra: MUMPS's state, and Krylov iterations per Newton step
-    that grow far slower than the mesh (measured: max 12 then 18 from 2.1k to 7.2k dofs,
-    dofs^0.34)."""
+    within 1.5 times from the coarsest to a mesh 9 times larger (measured: max 17 then 24 from
+    2.1k to 19.5k dofs; with the 'selfp' Schur complement 12 then 21)."""
     pushed = {"load.external_pressure": 8e3, "mesh.cell_type": "tetrahedron"}
     worst, dofs = [], []
-    for n in (1, 2):
+    for n in (1, 3):
         mesh = {"mesh.plane_cells": 2 * n, "mesh.fluid_cells": n, "mesh.membrane_cells": 1}
         direct, _, _ = solved(**pushed, **mesh)
         solver = build(scenes.apply_overrides(scenes.load(DEMO), {
@@ -183,8 +183,7 @@ def test_iterative_solver_matches_mumps_and_its_iterations_stay_nearly_flat():
             assert iterative[key] == pytest.approx(direct[key], rel=1e-6), key
         worst.append(max(steps))
         dofs.append(solver.dofs)
-    growth = math.log(worst[1] / worst[0]) / math.log(dofs[1] / dofs[0])
-    assert worst[1] < 40 and growth < 0.5, (worst, dofs)
+    assert dofs[1] > 8 * dofs[0] and worst[1] <= 1.5 * worst[0], (worst, dofs)
 
 
 def test_iterative_solver_matches_mumps_on_hexahedra():
@@ -209,6 +208,28 @@ def test_scene_petsc_keys_reach_the_coupled_split():
     own = build(scenes.apply_overrides(scenes.load(DEMO), {
         **iterative, "solver.petsc": {"pc_type": "jacobi"}})).problem.snes.getKSP()
     assert own.getPC().getType() == "jacobi" and own.getType() == "fgmres"
+
+
+def test_the_fluids_schur_complement_is_the_lubrication_sum_unless_the_scene_chooses():
+    """By default the fluid's pressure Schur complement is preconditioned by the sum of the
+    mass and lubrication inverses (fsi/solve/lubrication_schur.py); a scene's own Schur key
+    gives PETSc's choice back."""
+    from fsi.solve.lubrication_schur import LubricationSchur
+
+    iterative = {**COARSE, "load.external_pressure": 8e3, "solver.linear_solver": "iterative"}
+
+    def schur_pc(petsc):
+        solver = build(scenes.apply_overrides(scenes.load(DEMO), {
+            **iterative, "solver.petsc": petsc}))
+        solve_scene(solver)
+        split = solver.problem.snes.getKSP().getPC().getPythonContext().inner
+        fluid = split.getFieldSplitSubKSP()[2].getPC()
+        return fluid.getFieldSplitSubKSP()[1].getPC()
+
+    own = schur_pc({})
+    assert own.getType() == "python" and isinstance(own.getPythonContext(), LubricationSchur)
+    theirs = schur_pc({"rows_fieldsplit_fluid_fieldsplit_p_pc_type": "jacobi"})
+    assert theirs.getType() == "jacobi"
 
 
 def test_a_krylov_failure_says_why():

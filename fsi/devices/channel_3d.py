@@ -96,8 +96,8 @@ def build(scene: Scene, scales: Scales, comm: MPI.Comm) -> Domain:
     else:
         if scene.wall.model != "rigid":
             log.warning("mesh.cell_type = 'tetrahedron': channel-3d's membrane is too stiff on "
-                        "tetrahedra (the demo's bulge 13 %% low on 12k unknowns, 10 %% on 36k, "
-                        "docs/channel_3d.md); the default hexahedra are within about 1 %%")
+                        "tetrahedra (the demo's bulge 13 % low on 12k unknowns, 10 % on 36k, "
+                        "docs/channel_3d.md); the default hexahedra are within about 1 %")
         mesh = build_channel_3d(dims, W, h, 2 * h, fluid_layers, membrane_layers,
                                 m.half_width, comm, floor)
     # Rigid duct flow needs 1/c(W/H) times plane Poiseuille flow's pressure gradient.

@@ -18,8 +18,9 @@ B^-1 is a multiplicative (block Gauss-Seidel) field split in the order wall, mes
   wall  (u and v at the wall's nodes, its pressure pi): LU (MUMPS) - a thin layer of the mesh;
   mesh  (u at the fluid's nodes): BoomerAMG;
   fluid (v at the fluid's nodes, p): Schur-complement split, smoothed-aggregation AMG with
-        ILU(0) smoothing on the velocity, BoomerAMG on the 'selfp' approximation of the
-        pressure Schur complement.
+        ILU(0) smoothing on the velocity; on the pressure Schur complement, in a steady
+        channel, the sum of its mass and lubrication limits' inverses
+        (fsi/solve/lubrication_schur.py), else BoomerAMG on its 'selfp' approximation.
 Measured on the 3D channel demo (Krylov iterations per Newton step):
 - The coupling itself costs little: with all three blocks solved exactly FGMRES needs 2-3
   (membrane pushed in by 8 kPa); with the fluid's block alone solved exactly, 2-4 at Re = 40
@@ -29,23 +30,31 @@ Measured on the 3D channel demo (Krylov iterations per Newton step):
   At Re = 40 (12k) BoomerAMG stalls (965 in one step), ILU(0) needs 48-51, GAMG with ILU(0)
   smoothing 45-48 and an exact solve 44-47: there the 'selfp' Schur approximation limits.
 - Pressure Schur complement, at Re = 10 with the mesh block on GAMG: selfp + BoomerAMG 12-24;
-  selfp + Jacobi 37-51, + GAMG 43-83; the pressure mass matrix (-eta M_p, the textbook Stokes
-  choice) 77-257 (why it does so much worse here is not established); LSC 20-62.
+  selfp + Jacobi 37-51, + GAMG 43-83; LSC 20-62; the pressure mass matrix alone (+eta M_p,
+  by Jacobi) 24-52 on the 12k-dof mesh: the channel is 145 heights long, and its long
+  pressure modes see the lubrication operator, not the mass (fsi/solve/lubrication_schur.py,
+  which also says why 'selfp' grows with the mesh and measures the sum that replaces it).
 - Mesh block: BoomerAMG 12-19 against GAMG with the rigid-body modes 12-24 (66k dofs: 16-30
   against 16-53).
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from petsc4py import PETSc
 
+from fsi.solve import lubrication_schur
 from fsi.solve.solid_split import rigid_body_modes, set_options
 from geometry import Marker
 
 OUTER_OPTIONS = {
     "ksp_type": "fgmres",
-    "ksp_rtol": 1e-8,
+    # The fluid's rows are small beside the wall's (the viscous stress against G), so the
+    # residual a relative 1e-8 leaves can hide a state 7e-6 off MUMPS's in the pressure drop
+    # (3D channel, 19.5k dofs); 1e-10 holds 4e-11 for about a third more iterations.
+    "ksp_rtol": 1e-10,
     "ksp_atol": 1e-14,
     "ksp_max_it": 500,
     "ksp_gmres_restart": 100,  # FGMRES keeps 2 x 100 vectors of the whole system
@@ -75,6 +84,16 @@ SPLIT_OPTIONS = {
     "fieldsplit_fluid_fieldsplit_p_pc_type": "hypre",
 }
 SPLIT_PREFIX = "rows_"
+# A scene that sets either chooses the fluid's Schur preconditioner itself (the options above):
+# otherwise, on a steady channel, it is fsi/solve/lubrication_schur.py's.
+SCHUR_KEYS = ("fieldsplit_fluid_pc_fieldsplit_schur_precondition",
+              "fieldsplit_fluid_fieldsplit_p_")
+# Its BoomerAMG on the pressure stiffness, under "rows_fieldsplit_fluid_lubrication_": in 3D
+# the strong threshold hypre advises there (0.5; its default 0.25 is for 2D). Measured on the
+# shallow channel demo (cells 62 x 2500 heights in plane): Krylov iterations per Newton step
+# 5-13 with 0.5, 50-64 with 0.25, 4-9 with K_p factorised exactly.
+LUBRICATION_PREFIX = "fieldsplit_fluid_lubrication_"
+LUBRICATION_OPTIONS = {2: {}, 3: {"pc_hypre_boomeramg_strong_threshold": 0.5}}
 
 
 def _owned_sorted(local: np.ndarray, owned: int) -> np.ndarray:
@@ -118,6 +137,7 @@ class _Partition:
         self.mesh = np.setdiff1d(u_all, u_wall)
         self.velocity = np.setdiff1d(v_all, v_wall)
         self.pressure = all_of("pressure")
+        self.pressure_fixed = np.flatnonzero(fixed[self.pressure])
         self.fluid = np.union1d(self.velocity, self.pressure)
         self.owned = owned
         # The mesh dofs as unrolled dofs of the collapsed displacement space (rigid-body modes).
@@ -150,8 +170,10 @@ def _swap_matrix(part: _Partition, start: int, comm) -> PETSc.Mat:
 class SwappedRowsPC:
     """PETSc python PC: y = B^-1 (P x), B the field split of P A (module docstring)."""
 
-    def __init__(self, part: _Partition, W, prefix: str):
+    def __init__(self, part: _Partition, W, prefix: str, schur=None):
         comm = W.mesh.comm
+        # A callable making the python PC of the fluid's Schur complement (None: the options').
+        self.schur = schur
         self.comm = comm
         start = W.dofmap.index_map.local_range[0]
         self.P = _swap_matrix(part, start, comm)
@@ -188,6 +210,11 @@ class SwappedRowsPC:
             fluid.setType("fieldsplit")
             fluid.setFieldSplitIS(*self.fluid_splits.items())
             fluid.setFromOptions()
+            if self.schur is not None:
+                fluid.setUp()
+                schur = fluid.getFieldSplitSubKSP()[1].getPC()
+                schur.setType("python")
+                schur.setPythonContext(self.schur())
         else:  # the split sees B's new state and rebuilds its blocks
             self.P.matMult(A, result=self.B)
         self.inner.setUp()
@@ -209,8 +236,20 @@ def use_iterative(problem, disc, user_options=()) -> None:
         problem.set_from_options()
         return
     problem.options.set("pc_type", "python")  # so that setFromOptions keeps the context
-    context = SwappedRowsPC(_Partition(W, disc.mesh, disc.parts, disc.bcs), W,
-                            prefix + SPLIT_PREFIX)
+    part = _Partition(W, disc.mesh, disc.parts, disc.bcs)
+    schur = None
+    own_schur = any(k.startswith(tuple(SPLIT_PREFIX + s for s in SCHUR_KEYS))
+                    for k in user_options)
+    if lubrication_schur.applies(disc) and not own_schur:
+        # The Schur complement's own matrix is not used: its product is not built.
+        problem.options.set(SPLIT_PREFIX + SCHUR_KEYS[0], "a11")
+        lubrication = SPLIT_PREFIX + LUBRICATION_PREFIX
+        set_options(problem, {lubrication + key: value
+                              for key, value in LUBRICATION_OPTIONS[W.mesh.geometry.dim].items()},
+                    user_options)
+        schur = functools.partial(lubrication_schur.LubricationSchur, disc, part.pressure,
+                                  part.pressure_fixed, prefix + lubrication)
+    context = SwappedRowsPC(part, W, prefix + SPLIT_PREFIX, schur)
     ksp = problem.snes.getKSP()
     pc = ksp.getPC()
     pc.setType("python")

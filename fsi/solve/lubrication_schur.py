@@ -1,0 +1,129 @@
+"""The fluid's pressure Schur complement in a long, thin channel: a preconditioner that holds
+under refinement.
+
+With the pressure unknown in units of eta (fsi/discretisation/coupled.py) the Schur complement
+of the Stokes block is S = eta B L^-1 B^T, L the viscosity-free momentum operator. Its
+spectrum spans two regimes:
+  - pressure modes short beside the channel's height H: S ~ eta M_p / 2 (M_p the pressure
+    mass matrix; the textbook Stokes choice);
+  - modes long beside H: the channel is a lubrication layer, S ~ eta (H^2 / 12 c) K_p (K_p the
+    pressure stiffness, c Mortensen's c(W/H) of a duct, 1 between plates).
+A channel 145 heights long (the 3D channel demo) has both in its spectrum, so neither limit
+alone is close to S: the mass matrix alone needs 24-52 Krylov iterations per Newton step on
+the demo's coarsest tetrahedra, against 12-19 for 'selfp' (B diag(A)^-1 B^T). But 'selfp' is
+a lubrication operator whose height is the cell's, not the channel's: its long modes fall as
+the cells shrink, and its iterations grow with the mesh (mean 15, 24, 37 at 12k, 66k, 206k
+dofs). The inverse of S is close to the sum of the two limits' inverses (as Cahouet and
+Chabard's preconditioner is for time-dependent Stokes), which is what this applies:
+
+    S^-1 ~ (2 / eta) (diag(M_p)^-1 + (12 c / H^2) K_p^-1),
+
+M_p by its diagonal, K_p by one BoomerAMG cycle, both on the reference configuration,
+assembled once. K_p is held at zero where a traction condition sets the pressure (the outlet;
+the inlet when the flow is pressure-controlled). Measured (Krylov iterations per Newton step,
+the largest; FGMRES to 1e-8 unless said):
+  - 3D channel on tetrahedra pushed in by 8 kPa: 23, 24, 27 at 12k, 66k, 206k dofs, against
+    19, 31, 47 with 'selfp'; to 1e-10 (the default since): 32, 35, 42, 46 up to 456k dofs;
+  - shallow channel demo (H/W = 0.02, 51k dofs on hexahedra): 13 against 43 with 'selfp';
+    with 3 cells through H, 20 against 116;
+  - the 2D paper scene: 24 against 35; Turek & Hron FSI1: 83 against 465.
+At Re = 40 (the 3D channel at 0.2 m/s) both need about 50: the fluid's convection, which
+neither limit holds, sets the count there. The factor 2 was chosen by measurement (1, 2, 4 on
+the mass term and 12, 36, 100 on the stiffness give 22-29 at 66k dofs; 2 and 2 x 12 c the
+fewest).
+
+Kept to steady scenes (in time the fluid's inertia adds its own term, rho / dt, which this
+leaves out) and to domains with a traction boundary (else K_p is singular).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+
+from forms import fluid
+from geometry import Marker
+
+
+def traction_facets(disc) -> list:
+    """The markers of the boundaries where the pressure is set by a traction condition."""
+    return [Marker.OUTLET] + ([Marker.INLET] if disc.coefficients.pressure_inlet else [])
+
+
+def applies(disc) -> bool:
+    """Whether the preconditioner fits `disc`: steady, with a traction boundary."""
+    result = disc.mesh
+    comm = result.mesh.comm
+    marked = sum(len(result.facet_tags.find(m)) for m in traction_facets(disc))
+    return disc.time is None and comm.allreduce(marked) > 0
+
+
+class LubricationSchur:
+    """PETSc python PC for the Schur complement's KSP of the fluid's split: the sum above.
+
+    `pressure` holds the owned dofs of the pressure in the monolithic space (local indices,
+    sorted: the order of the Schur complement's rows), `fixed` which of them are pinned
+    (rows of the identity in S)."""
+
+    def __init__(self, disc, pressure: np.ndarray, fixed: np.ndarray, prefix: str):
+        W = disc.state.function_space
+        result = disc.mesh
+        msh = result.mesh
+        Q, parent = W.sub(disc.parts["pressure"]).collapse()
+        where = np.full(W.dofmap.index_map.size_local + W.dofmap.index_map.num_ghosts, -1)
+        where[np.asarray(parent)] = np.arange(len(parent))
+        # A node's dofs of all fields have one owner: each row of S is an owned dof of Q.
+        self.order = where[pressure]
+        assert (self.order >= 0).all() and (self.order < Q.dofmap.index_map.size_local).all()
+        self.fixed = fixed
+        self.coefficients = disc.coefficients
+
+        p, q = ufl.TrialFunction(Q), ufl.TestFunction(Q)
+        dx = ufl.Measure("dx", domain=msh, subdomain_data=result.cell_tags)
+        # A zero term on the other cells gives their pressure dofs (pinned, no fluid cell)
+        # a diagonal in the matrices' pattern for the identity rows below.
+        zero = fem.Constant(msh, PETSc.ScalarType(0.0))
+        elsewhere = zero * p * q * dx(Marker.SOLID)
+        tdim, fdim = msh.topology.dim, msh.topology.dim - 1
+        in_fluid = fem.locate_dofs_topological(Q, tdim, result.cell_tags.find(Marker.FLUID))
+        pinned = np.setdiff1d(np.arange(len(parent), dtype=np.int32), in_fluid)
+        held = [fem.dirichletbc(PETSc.ScalarType(0.0), pinned, Q)]
+        traction = np.concatenate([result.facet_tags.find(m) for m in traction_facets(disc)])
+        set_by_traction = fem.locate_dofs_topological(Q, fdim, traction)
+        held.append(fem.dirichletbc(PETSc.ScalarType(0.0), set_by_traction, Q))
+
+        M = fem_petsc.assemble_matrix(
+            fem.form(fluid.pressure_mass(p, q, dx(Marker.FLUID)) + elsewhere), bcs=held[:1])
+        M.assemble()
+        self.mass_inverse = M.getDiagonal()
+        self.mass_inverse.reciprocal()
+        M.destroy()
+        self.K = fem_petsc.assemble_matrix(
+            fem.form(fluid.pressure_stiffness(p, q, dx(Marker.FLUID)) + elsewhere), bcs=held)
+        self.K.assemble()
+        self.amg = PETSc.PC().create(msh.comm)
+        self.amg.setOptionsPrefix(prefix)
+        self.amg.setOperators(self.K)
+        self.amg.setType("hypre")
+        self.amg.setFromOptions()
+        self.amg.setUp()
+        self.xq, self.yq = self.K.createVecs()
+        self.t = self.K.createVecLeft()
+
+    def setUp(self, pc):
+        pass
+
+    def apply(self, pc, x, y):
+        c = self.coefficients
+        eta = float(c.eta.value)
+        self.xq.array[self.order] = x.array_r
+        self.amg.apply(self.xq, self.t)
+        self.yq.pointwiseMult(self.mass_inverse, self.xq)
+        self.yq.axpy(12.0 * c.duct, self.t)
+        self.yq.scale(2.0 / eta)
+        out = self.yq.array_r[self.order]
+        out[self.fixed] = x.array_r[self.fixed]
+        y.array[:] = out
