@@ -92,3 +92,12 @@ def test_a_cell_type_the_device_has_not_is_refused(device, kind):
                                           if device == "membrane-3d" else {})})
     with pytest.raises(SceneError, match=f"'mesh.cell_type' = '{kind}' is not for "):
         device_for(scene)
+
+
+def test_the_iterative_solver_is_refused_on_quadrilaterals():
+    """The coupled field split does not converge on quadrilateral cells (measured on the
+    paper scene and the valve): said in one line instead of 500 Krylov iterations."""
+    scene = coarse(**{"mesh.cell_type": "quadrilateral", "solver.linear_solver": "iterative"})
+    with pytest.raises(SceneError, match=r"'solver.linear_solver' = 'iterative' does not "
+                                         r"converge on quadrilateral cells"):
+        build(scene)
