@@ -138,7 +138,7 @@ def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProb
     if (s.linear_solver == "iterative" and disc.iterative == "coupled"
             and scene.mesh.cell_type == "quadrilateral"):
         # Measured on the paper scene and the 2D valve: 500 Krylov iterations without
-        # converging in the first load step, with either Schur preconditioner.
+        # converging in the first load step (the valve's with either Schur preconditioner).
         raise SceneError("scene key 'solver.linear_solver' = 'iterative' does not converge on "
                          "quadrilateral cells (mesh.cell_type = 'quadrilateral'); use 'direct' "
                          "or mesh.cell_type = 'triangle'")
