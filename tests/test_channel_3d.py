@@ -165,8 +165,8 @@ def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
 def test_iterative_solver_matches_mumps_and_its_iterations_stay_bounded():
     """The swapped-rows field split (fsi/solve/coupled_split.py) on the coupled channel with the
     membrane pushed in, on tetrahedra: MUMPS's state, and Krylov iterations per Newton step
-    within 1.5 times from the coarsest to a mesh 9 times larger (measured: max 17 then 24 from
-    2.1k to 19.5k dofs; with the 'selfp' Schur complement 12 then 21)."""
+    within 1.5 times from the coarsest to a mesh 9 times larger (measured: max 24 then 30 from
+    2.1k to 19.5k dofs, FGMRES to 1e-10)."""
     pushed = {"load.external_pressure": 8e3, "mesh.cell_type": "tetrahedron"}
     worst, dofs = [], []
     for n in (1, 3):
