@@ -87,9 +87,10 @@ class LubricationSchur:
         # a diagonal in the matrices' pattern for the identity rows below.
         zero = fem.Constant(msh, PETSc.ScalarType(0.0))
         elsewhere = zero * p * q * dx(Marker.SOLID)
-        tdim, fdim = msh.topology.dim, msh.topology.dim - 1
-        in_fluid = fem.locate_dofs_topological(Q, tdim, result.cell_tags.find(Marker.FLUID))
-        pinned = np.setdiff1d(np.arange(len(parent), dtype=np.int32), in_fluid)
+        fdim = msh.topology.dim - 1
+        # The pinned rows are S's own (decided on their owner across the ranks: a rank's own
+        # fluid cells need not touch every dof that some fluid cell touches).
+        pinned = self.order[fixed].astype(np.int32)
         held = [fem.dirichletbc(PETSc.ScalarType(0.0), pinned, Q)]
         traction = np.concatenate([result.facet_tags.find(m) for m in traction_facets(disc)])
         set_by_traction = fem.locate_dofs_topological(Q, fdim, traction)
