@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import resource
 import subprocess
 import sys
@@ -40,8 +41,11 @@ CHANNEL = ROOT / "demos" / "channel_3d.toml"
 COARSER = {"mesh.plane_cells": 5, "mesh.membrane_cells": 1, **TETS}
 ITERATIVE = {"solver.linear_solver": "iterative"}
 PUSHED = {"load.external_pressure": 8e3}
+BOOMER_VELOCITY = {"solver.petsc": {"rows_fieldsplit_fluid_fieldsplit_v_pc_type": "hypre"}}
 FINER = {"mesh.plane_cells": 10, "mesh.fluid_cells": 4, "mesh.membrane_cells": 2, **TETS}
 FINEST = {"mesh.plane_cells": 15, "mesh.fluid_cells": 6, "mesh.membrane_cells": 3, **TETS}
+# 303k dofs: the largest both solvers fit here (MUMPS about 11 GB).
+LARGE = {"mesh.plane_cells": 18, "mesh.fluid_cells": 7, "mesh.membrane_cells": 3, **TETS}
 # 456k dofs: the iterative solver about 8 GB (MUMPS, about twice that, failed in its one run).
 LARGER = {"mesh.plane_cells": 20, "mesh.fluid_cells": 8, "mesh.membrane_cells": 4, **TETS}
 # (name, scene, overrides, ranks)
@@ -61,8 +65,19 @@ CASES = (
            ("0.1 mm cells", COARSER, ((s, r) for s in ("direct", "iterative") for r in (1, 2))),
            ("0.05 mm cells", FINER, (("direct", 1), ("iterative", 1), ("iterative", 2))),
            ("0.033 mm cells", FINEST, (("direct", 1), ("iterative", 1))),
+           ("0.028 mm cells", LARGE, (("direct", 1), ("iterative", 1))),
            ("0.025 mm cells", LARGER, (("iterative", 1),)))
        for solver, r in runs]
+    # The channel's own graded hexahedra (Q2/Q1): the demo's mesh and one twice as fine in
+    # plane and across H. There GAMG on the fluid's velocity limits the split
+    # (fsi/solve/lubrication_schur.py), so BoomerAMG there too (the README's choice for
+    # hexahedra at low Re).
+    + [(f"channel 8 kPa, hexahedra, {mesh}, {solver}", CHANNEL,
+        {**PUSHED, **overrides, **({} if solver == "direct" else ITERATIVE),
+         **(BOOMER_VELOCITY if "BoomerAMG" in solver else {})}, 1)
+       for mesh, overrides in (("demo's 3 plane cells", {}),
+                               ("6 plane cells", {"mesh.plane_cells": 6, "mesh.fluid_cells": 4}))
+       for solver in ("direct", "iterative", "iterative (BoomerAMG velocity)")]
 )
 # The demo's own mesh (power-graded hexahedra, 55k dofs), where the field split does not
 # converge (docs/performance.md): MUMPS exact, and its block low-rank factors under GMRES
@@ -159,9 +174,10 @@ def _compare(rows: list[dict]) -> None:
         one = next((o for o in rows if o["case"] == r["case"] and o["ranks"] == 1), None)
         if one is not None and r["ranks"] > 1:
             r["vs_one_rank"] = f"{abs(r[_deflection(r)] / one[_deflection(r)] - 1):.1e}"
-        solver = next((w for w in ("iterative", "low-rank") if w in r["case"]), None)
+        # Its name with the solver's label (the last part) read as "direct".
+        solver = re.search(r"(iterative|low-rank).*$", r["case"])
         direct = next((o for o in rows if solver and o["ranks"] == 1
-                       and o["case"] == r["case"].replace(solver, "direct")), None)
+                       and o["case"] == r["case"][:solver.start()] + "direct"), None)
         if direct is not None:
             r["vs_direct"] = f"{_gap(r, direct):.1e}"
 

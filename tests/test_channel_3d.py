@@ -9,6 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from fsi.theory import rigid_channel
 from fsi import scene as scenes
@@ -165,7 +166,7 @@ def test_membrane_effect_on_the_pressure_drop_has_the_right_sign():
 def test_iterative_solver_matches_mumps_and_its_iterations_stay_bounded():
     """The swapped-rows field split (fsi/solve/coupled_split.py) on the coupled channel with the
     membrane pushed in, on tetrahedra: MUMPS's state, and Krylov iterations per Newton step
-    within 1.5 times from the coarsest to a mesh 9 times larger (measured: max 24 then 30 from
+    within 1.5 times from the coarsest to a mesh 9 times larger (measured: max 22 then 26 from
     2.1k to 19.5k dofs, FGMRES to 1e-10)."""
     pushed = {"load.external_pressure": 8e3, "mesh.cell_type": "tetrahedron"}
     worst, dofs = [], []
@@ -230,6 +231,46 @@ def test_the_fluids_schur_complement_is_the_lubrication_sum_unless_the_scene_cho
     assert own.getType() == "python" and isinstance(own.getPythonContext(), LubricationSchur)
     theirs = schur_pc({"rows_fieldsplit_fluid_fieldsplit_p_pc_type": "jacobi"})
     assert theirs.getType() == "jacobi"
+
+
+@pytest.mark.parametrize("cells", ["hexahedron", "tetrahedron"])
+def test_the_schur_complements_mass_solve_converges_at_chebyshevs_rate(cells):
+    """M_p^-1 in the lubrication sum: Chebyshev sweeps on diag(M_p)^-1 M_p with the element's
+    eigenvalue bounds. Its error in the M_p norm falls at least as 1 / T_k(sigma) (T_k the
+    Chebyshev polynomial): a bound that fails if the eigenvalues left the interval."""
+    from fsi.solve.lubrication_schur import LubricationSchur
+
+    scene = scenes.apply_overrides(scenes.load(DEMO), {
+        **COARSE, "mesh.cell_type": cells, "load.external_pressure": 8e3,
+        "solver.linear_solver": "iterative"})
+    solver = build(scene)
+    solve_scene(solver)
+    split = solver.problem.snes.getKSP().getPC().getPythonContext().inner
+    schur = split.getFieldSplitSubKSP()[2].getPC().getFieldSplitSubKSP()[1].getPC()
+    ctx = schur.getPythonContext()
+    assert isinstance(ctx, LubricationSchur) and ctx.bounds is not None
+    lu = PETSc.KSP().create(ctx.M.getComm())
+    lu.setOperators(ctx.M)
+    lu.setType("preonly")
+    lu.getPC().setType("lu")
+    lu.getPC().setFactorSolverType("mumps")
+    x, exact, y, e, Me = (ctx.M.createVecLeft() for _ in range(5))
+    x.setRandom(PETSc.Random().create(ctx.M.getComm()))
+    lu.solve(x, exact)
+
+    def error(sweeps):
+        ctx._mass_solve(x, y, sweeps)
+        exact.copy(e)
+        e.axpy(-1.0, y)
+        ctx.M.mult(e, Me)
+        return np.sqrt(e.dot(Me))
+
+    lo, hi = ctx.bounds
+    sigma = (hi + lo) / (hi - lo)
+    ctx.M.mult(exact, Me)
+    first = np.sqrt(exact.dot(Me))
+    for k in (1, 2, 4, 8):
+        assert error(k) <= first / np.cosh(k * np.arccosh(sigma)) * (1 + 1e-8), k
 
 
 def test_a_krylov_failure_says_why():

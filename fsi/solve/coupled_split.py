@@ -29,6 +29,11 @@ Measured on the 3D channel demo (Krylov iterations per Newton step):
   ILU(0) 12-21 / 15-35 / mean 47, max 67; GAMG with ILU(0) smoothing 12-19 / 16-31 / 20-47.
   At Re = 40 (12k) BoomerAMG stalls (965 in one step), ILU(0) needs 48-51, GAMG with ILU(0)
   smoothing 45-48 and an exact solve 44-47: there the 'selfp' Schur approximation limits.
+  On the channel's graded Q2 hexahedra (125k dofs, 8 kPa, Re = 10) GAMG is what limits:
+  48-61 against 12-23 with BoomerAMG or with the block factorised exactly; but at Re = 40
+  BoomerAMG stalls there too (the demo's 45k dofs: beyond 4 minutes against GAMG's 19-86 in
+  34 s), so GAMG stays and a scene at low Re chooses BoomerAMG
+  (rows_fieldsplit_fluid_fieldsplit_v_pc_type = "hypre"; README).
 - Pressure Schur complement, at Re = 10 with the mesh block on GAMG: selfp + BoomerAMG 12-24;
   selfp + Jacobi 37-51, + GAMG 43-83; LSC 20-62; the pressure mass matrix alone (+eta M_p,
   by Jacobi) 24-52 on the 12k-dof mesh: the channel is 145 heights long, and its long
