@@ -33,7 +33,9 @@ Measured on the 3D channel demo (Krylov iterations per Newton step):
   48-61 against 12-23 with BoomerAMG or with the block factorised exactly; but at Re = 40
   BoomerAMG stalls there too (the demo's 45k dofs: beyond 4 minutes against GAMG's 19-86 in
   34 s), so GAMG stays and a scene at low Re chooses BoomerAMG
-  (rows_fieldsplit_fluid_fieldsplit_v_pc_type = "hypre"; README).
+  (rows_fieldsplit_fluid_fieldsplit_v_pc_type = "hypre"; README). GAMG without its aggressive
+  first coarsening (pc_gamg_aggressive_coarsening = 0) gives 24 / 40 at 45k / 125k and 85 at
+  Re = 40 (86 as it is): measured on hexahedra only, so not yet the default.
 - Pressure Schur complement, at Re = 10 with the mesh block on GAMG: selfp + BoomerAMG 12-24;
   selfp + Jacobi 37-51, + GAMG 43-83; LSC 20-62; the pressure mass matrix alone (+eta M_p,
   by Jacobi) 24-52 on the 12k-dof mesh: the channel is 145 heights long, and its long
