@@ -1,8 +1,8 @@
 """An iterative linear solver for the monolithic fluid-structure Newton system (2D and 3D).
 
 The monolithic rows share test functions across the interface (fsi/discretisation/coupled.py):
-at a node of the wall the velocity's row holds the solid's equilibrium and the displacement's row its
-kinematics v = 0. Split by unknowns, the velocity block is then empty in the solid and the
+at a node of the wall the velocity's row holds the solid's equilibrium and the displacement's
+row its kinematics v = 0. Split by unknowns, the velocity block is then empty in the solid and the
 displacement block holds only the (weighted-down) mesh motion there: no block preconditioner
 can work on that. So the preconditioner works on the same system with those two rows swapped
 at every free node of the wall,
