@@ -233,16 +233,20 @@ def test_the_fluids_schur_complement_is_the_lubrication_sum_unless_the_scene_cho
     assert theirs.getType() == "jacobi"
 
 
-@pytest.mark.parametrize("cells", ["hexahedron", "tetrahedron"])
-def test_the_schur_complements_mass_solve_converges_at_chebyshevs_rate(cells):
+@pytest.mark.parametrize("scene_file, overrides", [
+    (DEMO, {**COARSE, "mesh.cell_type": "hexahedron", "load.external_pressure": 8e3}),
+    (DEMO, {**COARSE, "mesh.cell_type": "tetrahedron", "load.external_pressure": 8e3}),
+    (ROOT / "demos" / "microchannel_2d.toml", {"mesh.cell_type": "triangle"})],
+    ids=["hexahedron", "tetrahedron", "triangle"])
+def test_the_schur_complements_mass_solve_converges_at_chebyshevs_rate(scene_file, overrides):
     """M_p^-1 in the lubrication sum: Chebyshev sweeps on diag(M_p)^-1 M_p with the element's
     eigenvalue bounds. Its error in the M_p norm falls at least as 1 / T_k(sigma) (T_k the
-    Chebyshev polynomial): a bound that fails if the eigenvalues left the interval."""
+    Chebyshev polynomial); with a wrong interval it does not (checked: (0.3, 2.0) on
+    hexahedra fails)."""
     from fsi.solve.lubrication_schur import LubricationSchur
 
-    scene = scenes.apply_overrides(scenes.load(DEMO), {
-        **COARSE, "mesh.cell_type": cells, "load.external_pressure": 8e3,
-        "solver.linear_solver": "iterative"})
+    scene = scenes.apply_overrides(scenes.load(scene_file), {
+        **overrides, "solver.linear_solver": "iterative"})
     solver = build(scene)
     solve_scene(solver)
     split = solver.problem.snes.getKSP().getPC().getPythonContext().inner

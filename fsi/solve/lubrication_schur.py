@@ -34,8 +34,8 @@ velocity block's GAMG limits: with that block factorised exactly 22, with Boomer
 coupled_split.py); the shallow demo 16 -> 14, the paper scene 35 -> 35, FSI1 98 -> 95.
 At Re = 40 (the 3D channel at 0.2 m/s) the count is 64 on 12k tetrahedra (62 with the
 diagonal alone) and 86 on the demo's hexahedra: the fluid's convection, which neither limit
-holds, sets it there. The factor 2 was chosen by measurement (1, 2, 4 on the
-mass term and 12, 36, 100 on the stiffness give 22-29 at 66k dofs; 2 and 2 x 12 c the fewest).
+holds, sets it there. The factor 2 was chosen by measurement (1, 2, 4 on the mass term and
+12, 36, 100 on the stiffness give 22-29 at 66k dofs; 2 and 2 x 12 c the fewest).
 
 Kept to steady scenes (in time the fluid's inertia adds its own term, rho / dt, which this
 leaves out) and to domains with a traction boundary (else K_p is singular).
@@ -59,8 +59,9 @@ from geometry import Marker
 # [[2, 1], [1, 2]] |K| / 6 on boxes. diag(M_p)^-1 alone spans a factor 27 on hexahedra
 # (5 on tetrahedra), too coarse there: the 3D channel demo's hexahedra need 38 Krylov
 # iterations per Newton step with it and 21-23 with M_p factorised exactly.
+# (Quadrilaterals would be (1/4, 9/4); the coupled split refuses them, so they keep the diagonal.)
 MASS_BOUNDS = {("triangle", 1): (0.5, 2.0), ("tetrahedron", 1): (0.5, 2.5),
-               ("quadrilateral", 1): (0.25, 2.25), ("hexahedron", 1): (0.125, 3.375)}
+               ("hexahedron", 1): (0.125, 3.375)}
 MASS_SWEEPS = 6
 
 
