@@ -68,15 +68,16 @@ CASES = (
            ("0.028 mm cells", LARGE, (("direct", 1), ("iterative", 1))),
            ("0.025 mm cells", LARGER, (("iterative", 1),)))
        for solver, r in runs]
-    # The channel's own graded hexahedra (Q2/Q1): the demo's mesh and one twice as fine in
-    # plane and across H. There GAMG on the fluid's velocity limits the split
-    # (fsi/solve/lubrication_schur.py), so BoomerAMG there too (the README's choice for
+    # The channel's own graded hexahedra (Q2/Q1): the demo's mesh and ones two and three times
+    # as fine in plane and across H. There the AMG on the fluid's velocity is what limits the
+    # split (fsi/solve/coupled_split.py), so BoomerAMG there too (the README's choice for
     # hexahedra at low Re).
     + [(f"channel 8 kPa, hexahedra, {mesh}, {solver}", CHANNEL,
         {**PUSHED, **overrides, **({} if solver == "direct" else ITERATIVE),
          **(BOOMER_VELOCITY if "BoomerAMG" in solver else {})}, 1)
        for mesh, overrides in (("demo's 3 plane cells", {}),
-                               ("6 plane cells", {"mesh.plane_cells": 6, "mesh.fluid_cells": 4}))
+                               ("6 plane cells", {"mesh.plane_cells": 6, "mesh.fluid_cells": 4}),
+                               ("9 plane cells", {"mesh.plane_cells": 9, "mesh.fluid_cells": 6}))
        for solver in ("direct", "iterative", "iterative (BoomerAMG velocity)")]
 )
 # The demo's own mesh (power-graded hexahedra, 55k dofs), where the field split does not

@@ -33,9 +33,13 @@ Measured on the 3D channel demo (Krylov iterations per Newton step):
   48-61 against 12-23 with BoomerAMG or with the block factorised exactly; but at Re = 40
   BoomerAMG stalls there too (the demo's 45k dofs: beyond 4 minutes against GAMG's 19-86 in
   34 s), so GAMG stays and a scene at low Re chooses BoomerAMG
-  (rows_fieldsplit_fluid_fieldsplit_v_pc_type = "hypre"; README). GAMG without its aggressive
-  first coarsening (pc_gamg_aggressive_coarsening = 0) gives 24 / 40 at 45k / 125k and 85 at
-  Re = 40 (86 as it is): measured on hexahedra only, so not yet the default.
+  (rows_fieldsplit_fluid_fieldsplit_v_pc_type = "hypre"; README). GAMG's aggressive first
+  coarsening (PETSc's default) is off. Largest counts per step without it against with it:
+  hexahedra 24 / 40 against 24 / 61 at 45k / 125k dofs, 85 against 86 at Re = 40;
+  tetrahedra 27, 26, 27, 27, 29 against 27, 27, 28, 28, 31 at 12k, 66k, 206k, 303k, 456k;
+  the 2D paper scene 34 against 35, Turek FSI1 88 against 95. Its coarse levels are larger:
+  the time per solve was the same within this machine's noise on the tetrahedra (86 against
+  97 s at 206k, 155 against 139 s at 303k).
 - Pressure Schur complement, at Re = 10 with the mesh block on GAMG: selfp + BoomerAMG 12-24;
   selfp + Jacobi 37-51, + GAMG 43-83; LSC 20-62; the pressure mass matrix alone (+eta M_p,
   by Jacobi) 24-52 on the 12k-dof mesh: the channel is 145 heights long, and its long
@@ -84,6 +88,9 @@ SPLIT_OPTIONS = {
     "fieldsplit_fluid_fieldsplit_v_ksp_type": "preonly",
     # Smoothed aggregation with ILU(0) smoothing (on each rank's block): robust to convection.
     "fieldsplit_fluid_fieldsplit_v_pc_type": "gamg",
+    # Without the aggressive first coarsening: fewer iterations on every mesh measured, by far
+    # the most on the graded hexahedra (the docstring's counts).
+    "fieldsplit_fluid_fieldsplit_v_pc_gamg_aggressive_coarsening": 0,
     "fieldsplit_fluid_fieldsplit_v_mg_levels_ksp_type": "richardson",
     "fieldsplit_fluid_fieldsplit_v_mg_levels_pc_type": "bjacobi",
     "fieldsplit_fluid_fieldsplit_v_mg_levels_ksp_max_it": 2,
