@@ -39,7 +39,11 @@ Measured on the 3D channel demo (Krylov iterations per Newton step):
   tetrahedra 27, 26, 27, 27, 29 against 27, 27, 28, 28, 31 at 12k, 66k, 206k, 303k, 456k;
   the 2D paper scene 34 against 35, Turek FSI1 88 against 95. Its coarse levels are larger:
   the time per solve was the same within this machine's noise on the tetrahedra (86 against
-  97 s at 206k, 155 against 139 s at 303k).
+  97 s at 206k, 155 against 139 s at 303k). Even so, on hexahedra three times as fine in
+  plane (256k dofs) GAMG needs 89-96 against BoomerAMG's 19-23, while on the demo's mesh at
+  Re = 20 BoomerAMG needs 84-95 against GAMG's 39-41: hence the README's rule (BoomerAMG on
+  hexahedra at Re <= 10). AIR restriction in BoomerAMG (restriction_type 1, PETSc's own
+  test's C/F relaxation) and l1-scaled Jacobi smoothing did not converge at Re = 40.
 - Pressure Schur complement, at Re = 10 with the mesh block on GAMG: selfp + BoomerAMG 12-24;
   selfp + Jacobi 37-51, + GAMG 43-83; LSC 20-62; the pressure mass matrix alone (+eta M_p,
   by Jacobi) 24-52 on the 12k-dof mesh: the channel is 145 heights long, and its long
