@@ -44,6 +44,9 @@ Measured on the 3D channel demo (Krylov iterations per Newton step):
   Re = 20 BoomerAMG needs 84-95 against GAMG's 39-41: hence the README's rule (BoomerAMG on
   hexahedra at Re <= 10). AIR restriction in BoomerAMG (restriction_type 1, PETSc's own
   test's C/F relaxation) and l1-scaled Jacobi smoothing did not converge at Re = 40.
+  GAMG's graph threshold 0.02 (pc_gamg_threshold, which drops weak couplings of flat cells)
+  helps only part way: hexahedra 30 at 125k and 75 at 256k, but 126 at Re = 40 on the demo
+  (85 without it); tetrahedra 27 at 12k and 66k, as without it.
 - Pressure Schur complement, at Re = 10 with the mesh block on GAMG: selfp + BoomerAMG 12-24;
   selfp + Jacobi 37-51, + GAMG 43-83; LSC 20-62; the pressure mass matrix alone (+eta M_p,
   by Jacobi) 24-52 on the 12k-dof mesh: the channel is 145 heights long, and its long
