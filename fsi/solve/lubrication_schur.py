@@ -32,10 +32,12 @@ The Chebyshev sweeps in its place (2026-12-24, to 1e-10): tetrahedra at 12k / 66
 32 / 35 -> 27 / 27; the channel's hexahedra at 45k / 125k 38 / 90 -> 24 / 61 (at 125k the
 velocity block's GAMG limits: with that block factorised exactly 22, with BoomerAMG 23,
 coupled_split.py); the shallow demo 16 -> 14, the paper scene 35 -> 35, FSI1 98 -> 95.
-At Re = 40 (the 3D channel at 0.2 m/s) the count is 64 on 12k tetrahedra (62 with the
-diagonal alone) and 86 on the demo's hexahedra: the fluid's convection, which neither limit
-holds, sets it there. The factor 2 was chosen by measurement (1, 2, 4 on the mass term and
-12, 36, 100 on the stiffness give 22-29 at 66k dofs; 2 and 2 x 12 c the fewest).
+At Re = 40 (the 3D channel at 0.2 m/s, pushed in by 8 kPa) the count is 54 on 12k tetrahedra
+and 85 on the demo's hexahedra (the velocity's GAMG as coupled_split.py sets it; an earlier
+measurement on the tetrahedra gave 64 with the sweeps and 62 with the diagonal alone): the
+fluid's convection, which neither limit holds, sets it there. The factor 2 was chosen by
+measurement (1, 2, 4 on the mass term and 12, 36, 100 on the stiffness give 22-29 at 66k
+dofs; 2 and 2 x 12 c the fewest).
 
 Kept to steady scenes (in time the fluid's inertia adds its own term, rho / dt, which this
 leaves out) and to domains with a traction boundary (else K_p is singular).
