@@ -49,14 +49,22 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
     test = ufl.TestFunction(W)
     fields, tests = walls.split_state(state, test, scene, extra=moving)
     (u, pi), (phi, r) = fields[:2], tests[:2]
-    R = walls.wall_residual(u, pi, phi, r, c, scene, dx)
+    contact = walls.contact_of(scene, domain)
+    # A static wall in the nominal pairing is the stationary point of an energy (the stored
+    # one, the follower pressure's on edges held fixed, a flat floor's penalty), so its
+    # Jacobian is symmetric once the constraint is signed to match (tested to round-off).
+    # Carvalho's transposed pairing, the kinematics of a moving wall and a rounded floor's
+    # push (along its normal, by the vertical distance: 5e-7 off symmetric) are not.
+    symmetric = (not moving
+                 and solid.Pairing(scene.wall.formulation) is solid.Pairing.NOMINAL
+                 and (contact is None or contact.floor is None))
+    R = walls.wall_residual(u, pi, phi, r, c, scene, dx, symmetric=symmetric)
     time = TimeLevels(state, scene.time.scheme, scene.time.theta) if moving else None
     if time:
         velocity = 1 + mixed
         R += solid.inertia(time.rate(velocity), phi, c.wall_inertia, dx)
         R += solid.kinematics(fields[2], time.rate(0), tests[2], dx)
     R += loads.follower_pressure(u, phi, c.pe_load, n, ds(Marker.TOP))
-    contact = walls.contact_of(scene, domain)
     R += walls.floor_contact(u, phi, c, contact, result)
     if scene.load.underside_pressure or scene.sweep.parameter == "load.underside_pressure":
         # n is the solid's outward normal: on the underside it points into the channel.
@@ -71,7 +79,7 @@ def build_solid(domain, coefficients, physics, scales, scene) -> Discretisation:
     return Discretisation(
         physics=physics, scales=scales, domain=domain, mesh=result, state=state, residual=R,
         bcs=bcs, coefficients=c, parts=parts, displacement=u, contact=contact,
-        iterative="solid" if mixed and not moving else None, time=time,
+        iterative="solid" if mixed and not moving else None, time=time, symmetric=symmetric,
     )
 
 

@@ -44,6 +44,8 @@ class Discretisation:
     time: Optional[TimeLevels] = None
     # The floor the wall may touch (fsi.discretisation.walls.Contact), or None.
     contact: Optional[object] = None
+    # Whether the Jacobian is symmetric (a static wall alone): factorised as LDL^T.
+    symmetric: bool = False
 
     def set_rest(self) -> None:
         """The state at rest: no load, no flow, no deformation."""

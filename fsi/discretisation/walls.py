@@ -22,13 +22,19 @@ def has_pressure(scene) -> bool:
     return wall_has_pressure(scene.wall.model)
 
 
-def wall_residual(u, pi, psi, r, c, scene, dx):
+def wall_residual(u, pi, psi, r, c, scene, dx, symmetric: bool = False):
     """Static equilibrium of the wall under its weight, plus the volume constraint of a
-    mixed law; pi and r are None for a pure-displacement law."""
+    mixed law; pi and r are None for a pure-displacement law.
+
+    symmetric: the constraint enters with the opposite sign, so that the Jacobian of a wall
+    alone is symmetric (the momentum rows hold -pi J F^-T, the constraint's derivative
+    +J F^-T): the same solution and Newton iterates, and a factorisation (LDL^T) of half the
+    work and memory of LU."""
     if has_pressure(scene):
         P = solid.neo_hookean_piola(u, pi, c.G, isochoric=c.compliance is not None)
         R = solid.equilibrium(P, psi, dx, solid.Pairing(scene.wall.formulation))
-        R += solid.volume_constraint(u, pi, r, dx, c.compliance)
+        constraint = solid.volume_constraint(u, pi, r, dx, c.compliance)
+        R += -constraint if symmetric else constraint
     else:
         P = solid.saint_venant_kirchhoff_piola(u, c.G, c.lam)
         R = solid.equilibrium(P, psi, dx, solid.Pairing(scene.wall.formulation))

@@ -1,8 +1,9 @@
 """The one adapter between UFL residuals and PETSc SNES (shaped like dolfinx 0.10's
 `NonlinearProblem`, so that upgrading deletes it).
 
-Newton with the exact Jacobian (the UFL derivative of the residual), MUMPS LU by default;
-any PETSc option can be set through `petsc_options` (PETSc's own keys, without the prefix).
+Newton with the exact Jacobian (the UFL derivative of the residual), MUMPS LU by default
+(its LDL^T where the Jacobian is symmetric); any PETSc option can be set through
+`petsc_options` (PETSc's own keys, without the prefix).
 A step that would invert an element is shortened before it is taken.
 """
 
@@ -148,6 +149,10 @@ class NonlinearProblem:
         min_jacobian: optional callable giving min det F of the current `u` (all ranks); a
             Newton step that would make it non-positive is halved until it does not.
         form_compiler_options / jit_options: passed to `fem.form`.
+        symmetric: the Jacobian is symmetric, so the default factorisation is MUMPS's LDL^T
+            (pc_type = cholesky: its symmetric-indefinite one), half LU's work and memory;
+            PETSc hands MUMPS only the upper triangle, so a Jacobian that is not symmetric
+            would be factorised wrongly.
     """
 
     def __init__(
@@ -162,6 +167,7 @@ class NonlinearProblem:
         form_compiler_options: Optional[dict] = None,
         jit_options: Optional[dict] = None,
         options_label: str = "petsc_options",
+        symmetric: bool = False,
     ):
         if not petsc_options_prefix:
             raise ValueError("petsc_options_prefix is required")
@@ -197,6 +203,8 @@ class NonlinearProblem:
         user = dict(petsc_options or {})
         self.options = ProblemOptions(self, petsc_options_prefix, user, options_label)
         defaults = dict(DEFAULT_OPTIONS)
+        if symmetric:
+            defaults["pc_type"] = "cholesky"
         if user.get("pc_type", "lu") not in ("lu", "cholesky"):
             # A user's own preconditioner does not inherit the default's MUMPS settings
             # (pc_type = ilu would otherwise ask MUMPS for an ILU and fail).

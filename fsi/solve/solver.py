@@ -149,6 +149,7 @@ def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProb
             petsc_options=s.petsc,
             min_jacobian=disc.min_jacobian_fn(),
             options_label="scene key 'solver.petsc'",
+            symmetric=disc.symmetric,
         )
         if s.linear_solver == "iterative":
             ITERATIVE[disc.iterative](problem, disc, s.petsc)
