@@ -256,7 +256,8 @@ class Solver:
     max_retries: int = param(8, "-", "step halvings after a failed Newton before giving up",
                              non_negative)
     linear_solver: str = param(
-        "direct", "-", "'direct' (MUMPS LU) or 'iterative' (FGMRES with field splits and AMG; "
+        "direct", "-", "'direct' (MUMPS: LU, or LDL^T for a static wall alone, whose Jacobian "
+        "is symmetric) or 'iterative' (FGMRES with field splits and AMG; "
         "for deformable solid walls: alone, e.g. membrane-3d, or coupled to the flow, e.g. "
         "channel-3d)",
         one_of("direct", "iterative"),

@@ -186,7 +186,7 @@ class NonlinearProblem:
         self.assembly_time = 0.0
         self.newton_time = 0.0  # inside SNES: assembly, linear solves, step checks
         self.step_cuts = 0
-        self.jacobians = 0  # Jacobians assembled (a factorisation each, with LU)
+        self.jacobians = 0  # Jacobians assembled (a factorisation each, with MUMPS)
         self._steps = []  # this solve's (residual norm, whether the step was cut) per step
         self.stalled = ""  # why the last solve stopped, stalled (STALL_STEPS); "" if it did not
 
