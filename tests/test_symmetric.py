@@ -6,6 +6,7 @@ import pytest
 from petsc4py import PETSc
 
 from fsi import scene as scenes
+from fsi.scene import SceneError
 from fsi.report.observables import observables
 from fsi.solve import build, solve_scene
 
@@ -75,7 +76,7 @@ def test_ldlt_gives_lus_answer():
 
 @pytest.mark.parametrize("name, overrides", [
     # Carvalho's transposed pairing is no energy's derivative.
-    ("beam_fem_n_vs_c.toml", {"wall.formulation": "FEM-C", "fluid.inlet_velocity": 0.0}),
+    ("beam_fem_n_vs_c.toml", {"wall.formulation": "FEM-C"}),
     ("microchannel_2d.toml", {}),  # coupled to the flow
     ROUNDED_VALVE,
 ])
@@ -95,3 +96,10 @@ def test_wall_in_time_keeps_lu():
                                           {"mesh.membrane_cells": 2}))
     assert not solver.disc.symmetric
     assert factorisation(solver) == "lu"
+
+
+def test_cholesky_refused_where_the_jacobian_is_not_symmetric():
+    scene = scenes.apply_overrides(scenes.load(DEMOS / "microchannel_2d.toml"),
+                                   {"solver.petsc": {"pc_type": "cholesky"}})
+    with pytest.raises(SceneError, match="pc_type = 'cholesky' needs a symmetric"):
+        build(scene)

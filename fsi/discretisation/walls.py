@@ -28,8 +28,8 @@ def wall_residual(u, pi, psi, r, c, scene, dx, symmetric: bool = False):
 
     symmetric: the constraint enters with the opposite sign, so that the Jacobian of a wall
     alone is symmetric (the momentum rows hold -pi J F^-T, the constraint's derivative
-    +J F^-T): the same solution and Newton iterates, and a factorisation (LDL^T) of half the
-    work and memory of LU."""
+    +J F^-T): the same solution and Newton iterates, and a factorisation (LDL^T) of about
+    two thirds of LU's time and memory (measured at 400k dofs: docs/performance.md)."""
     if has_pressure(scene):
         P = solid.neo_hookean_piola(u, pi, c.G, isochoric=c.compliance is not None)
         R = solid.equilibrium(P, psi, dx, solid.Pairing(scene.wall.formulation))

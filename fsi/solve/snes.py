@@ -150,9 +150,9 @@ class NonlinearProblem:
             Newton step that would make it non-positive is halved until it does not.
         form_compiler_options / jit_options: passed to `fem.form`.
         symmetric: the Jacobian is symmetric, so the default factorisation is MUMPS's LDL^T
-            (pc_type = cholesky: its symmetric-indefinite one), half LU's work and memory;
-            PETSc hands MUMPS only the upper triangle, so a Jacobian that is not symmetric
-            would be factorised wrongly.
+            (pc_type = cholesky: its symmetric-indefinite one), about two thirds of LU's
+            time and memory; PETSc hands MUMPS only the upper triangle, so a Jacobian that
+            is not symmetric would be factorised wrongly.
     """
 
     def __init__(

@@ -142,6 +142,11 @@ def _problem(disc: discretisation.Discretisation, scene: Scene) -> NonlinearProb
         raise SceneError("scene key 'solver.linear_solver' = 'iterative' does not converge on "
                          "quadrilateral cells (mesh.cell_type = 'quadrilateral'); use 'direct' "
                          "or mesh.cell_type = 'triangle'")
+    if s.petsc.get("pc_type") == "cholesky" and not disc.symmetric:
+        # MUMPS would factorise the upper triangle alone: Newton with a wrong Jacobian.
+        raise SceneError("scene key 'solver.petsc' pc_type = 'cholesky' needs a symmetric "
+                         "Jacobian, which only a static wall alone has (nominal pairing, no "
+                         "rounded floor); this scene's is not: use 'lu'")
     try:
         problem = NonlinearProblem(
             disc.residual, disc.state, disc.bcs,
