@@ -28,6 +28,10 @@ SYMMETRIC = {
     "beam, pressed from both sides": ("beam_fem_n_vs_c.toml", {"mesh.membrane_cells": 4}),
     "2D valve on its floor": ("valve_2d.toml", {"fluid.inlet_velocity": 0.0,
                                                 "fluid.inlet_pressure": 0.0}),
+    # The half width, with the mirror's conditions on y = 0, pressed onto its flat floor.
+    "3D valve on its floor": ("valve_3d.toml", {
+        "fluid.inlet_pressure": 0.0, "fluid.inlet_velocity": 0.0, "load.external_pressure": 30e3,
+        "mesh.plane_cells": 2, "mesh.fluid_cells": 1, "mesh.membrane_cells": 1}),
 }
 # The valve's rounded floor pushes along its normal by the vertical distance: not an energy's.
 ROUNDED_VALVE = ("valve_3d_rounded.toml", {
