@@ -168,3 +168,31 @@ def test_a_solve_reports_its_own_residuals():
         report = problem.solve()
         assert report.converged and len(report.residual_norms) == report.iterations + 1
     problem.destroy()
+
+
+def test_a_jacobian_is_kept_only_after_a_tenfold_step():
+    """With jacobian_lag > 1 a Jacobian is kept for the next iteration only where its last
+    step cut the residual tenfold, a fresh one's own first step included: on u^3 = 8 from
+    u = 6, whose Newton steps cut the residual 3-5 times each until u = 2.03, the iterates are
+    Newton's own until there and the kept one's after (fewer Jacobians, the same root). Kept
+    after a fresh one's first step, the second was a chord step (residual 35.7, not 15.8)."""
+    import numpy as np
+
+    def residual(u, v):
+        return (u**3 - 8.0) * v
+
+    runs = []
+    for lag in (1, 10):
+        u, problem = _scalar_problem(residual)
+        u.x.array[:] = 6.0
+        problem.jacobian_lag = lag
+        report = problem.solve()
+        assert report.converged
+        runs.append((np.array(report.residual_norms), problem.jacobians, u.x.array.copy()))
+        problem.destroy()
+    (fresh, fresh_jacobians, root), (kept, kept_jacobians, kept_root) = runs
+    quadratic = int(np.argmax(fresh[1:] < 0.1 * fresh[:-1])) + 1  # the first tenfold step
+    assert quadratic == 4
+    assert np.allclose(kept[:quadratic + 1], fresh[:quadratic + 1], rtol=1e-12, atol=0.0)
+    assert kept_jacobians < fresh_jacobians
+    assert np.allclose(kept_root, 2.0, rtol=1e-10) and np.allclose(root, 2.0, rtol=1e-10)

@@ -320,9 +320,9 @@ class Time:
         10, "-", "Newton keeps a Jacobian and its factorisation for up to this many "
         "iterations, from step to step while the step stays the same; a fresh one after every "
         "checkpoint (so a resumed run repeats the uninterrupted one), when the step changes, "
-        "when a kept one's iteration reduced the residual less than tenfold, and at every "
-        "iteration of a failed step's retry; 1: a fresh Jacobian at every iteration. "
-        "[solver.petsc] snes_lag_jacobian overrides it",
+        "when its last step (a fresh one's first included) reduced the residual less than "
+        "tenfold, and at every iteration of a failed step's retry; 1: a fresh Jacobian at "
+        "every iteration. [solver.petsc] snes_lag_jacobian overrides it",
         positive,
     )
     initial: str = param(

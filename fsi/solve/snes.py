@@ -35,9 +35,13 @@ DEFAULT_OPTIONS = {
 # Below this (relative to the state's size) a Dirichlet value's mismatch is round-off of the
 # Newton update x - (x - g), whose lifting would change the residual by less than that.
 LIFTING_ROUNDOFF = 1e-13
-# A kept Jacobian (jacobian_lag > 1) whose last step reduced the residual by less than this
-# factor is replaced at the next iteration: it has gone stale, and a fresh one's quadratic
-# step is then cheaper than more of its linear ones (measured: docs/transient.md).
+# A Jacobian (jacobian_lag > 1) whose last step reduced the residual by less than this factor
+# is replaced at the next iteration: it has gone stale, and a fresh one's quadratic step is
+# then cheaper than more of its linear ones (measured: docs/transient.md). A fresh one's own
+# first step is judged too: kept after a step that did not reach its quadratic range, it took
+# the 3D membrane demo at 40 kPa (55k dofs, its coarse solve's state carried) through chord
+# steps that stalled near 7e-3 until the iteration limit and a load ramp from rest: 34 Newton
+# iterations and 114 s, against 6 and 32 s with a fresh Jacobian at every one.
 STALE = 0.1
 # Newton has stalled against the elements' validity when the pre-check cut each of the last
 # STALL_STEPS steps and the residual stayed within STALL_DROP over them: its iterates creep
@@ -197,7 +201,7 @@ class NonlinearProblem:
         self.jacobian_lag = 1
         self.keep_across_solves = False
         self._age = None  # iterations since the Jacobian was assembled (None: assemble)
-        self._kept_from = None  # the residual norm where a kept Jacobian was last used
+        self._kept_from = None  # the residual norm where the Jacobian was last used
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(petsc_options_prefix)
         user = dict(petsc_options or {})
@@ -288,7 +292,9 @@ class NonlinearProblem:
                 self._age += 1
                 self._kept_from = norm
                 return  # A unchanged: PETSc keeps its factorisation too
-        self._age, self._kept_from = 0, None
+        # The residual it is assembled at: its own first step is judged against it.
+        self._age = 0
+        self._kept_from = snes.getFunctionNorm() if snes is not None else None
         self.jacobians += 1
         t0 = PETSc.Log.getTime()
         A.zeroEntries()
