@@ -175,7 +175,7 @@ def test_a_jacobian_is_kept_only_after_a_tenfold_step():
     step cut the residual tenfold, a fresh one's own first step included: on u^3 = 8 from
     u = 6, whose Newton steps cut the residual 3-5 times each until u = 2.03, the iterates are
     Newton's own until there and the kept one's after (fewer Jacobians, the same root). Kept
-    after a fresh one's first step, the second was a chord step (residual 35.7, not 15.8)."""
+    after a fresh one's first step, the second was a chord step (u^3 - 8 = 35.7, not 15.8)."""
     import numpy as np
 
     def residual(u, v):
@@ -196,3 +196,28 @@ def test_a_jacobian_is_kept_only_after_a_tenfold_step():
     assert np.allclose(kept[:quadratic + 1], fresh[:quadratic + 1], rtol=1e-12, atol=0.0)
     assert kept_jacobians < fresh_jacobians
     assert np.allclose(kept_root, 2.0, rtol=1e-10) and np.allclose(root, 2.0, rtol=1e-10)
+
+
+def test_a_failed_solve_leaves_no_jacobian_to_keep():
+    """A Jacobian kept across solves (a sweep's, a transient run's steps) outlives a
+    converged solve only: after one stopped at its iteration limit the next solve's first
+    step is Newton's own from where it starts (u^3 - 8 = 15.8 after it, from u = 4.07), not
+    a chord step with the failed solve's Jacobian (35.7)."""
+    def residual(u, v):
+        return (u**3 - 8.0) * v
+
+    u, problem = _scalar_problem(residual)
+    problem.jacobian_lag, problem.keep_across_solves = 10, True
+    u.x.array[:] = 6.0
+    problem.set_tolerances(rtol=1e-10, atol=1e-12, max_it=1)
+    assert not problem.solve().converged
+    start = u.x.array.copy()
+    problem.set_tolerances(rtol=1e-10, atol=1e-12, max_it=50)
+    after = problem.solve()
+    problem.destroy()
+    v, fresh = _scalar_problem(residual)
+    v.x.array[:] = start
+    newton = fresh.solve()
+    fresh.destroy()
+    assert after.converged and newton.converged
+    assert after.residual_norms[1] == pytest.approx(newton.residual_norms[1], rel=1e-12)

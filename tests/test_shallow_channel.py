@@ -219,10 +219,12 @@ def test_reduced_model_first_guess_saves_factorisations():
     """Newton from the reduced model's state reaches the state Newton from rest reaches (to
     the solver's tolerance) with fewer Jacobians assembled and factorised, by the same
     convergence test (a carried state's Newton keeps its Jacobian while it converges fast, so
-    its iterations are not the cost)."""
+    its iterations are not the cost). With a fresh Jacobian at every iteration from rest
+    (solver.jacobian_reuse = 1): with the demo's 10 both take 2 (measured), the guess then
+    saving iterations only (4 against 8)."""
     from fsi.reduced.guess import filler
 
-    sc = demo(**{**COARSE, "fluid.inlet_velocity": 1.2e-5})
+    sc = demo(**{**COARSE, "fluid.inlet_velocity": 1.2e-5, "solver.jacobian_reuse": 1})
     _, rest_jacobians, rest = _iterations_at(sc, 0)
     guess_its, guess_jacobians, guess = _iterations_at(sc, 0,
                                                        initial=filler(sc, model.solve(sc)))
@@ -243,6 +245,21 @@ def test_reduced_model_predicts_a_sweeps_first_step():
     reduced_its, _, reduced = _iterations_at(sc, 1, predictor=sweep_predictor(sc))
     assert reduced_its < last_its
     _same_state(reduced, last)
+
+
+def test_jacobian_reuse_in_a_sweep_saves_factorisations_not_accuracy():
+    """solver.jacobian_reuse = 10 on a sweep (Stokes flow, small bulge: nearly linear in the
+    flow rate): fewer Jacobians assembled and factorised than a fresh one at every iteration
+    (1; measured 2 against 9), the same states to the solver's tolerance; 1 and 2 ranks."""
+    runs = []
+    for reuse in (1, 10):
+        sc = demo(**{**COARSE, "mesh.plane_cells": 4, "mesh.length_cells": 4,
+                     "sweep.parameter": "fluid.inlet_velocity",
+                     "sweep.values": [2e-6, 4e-6, 6e-6], "solver.jacobian_reuse": reuse})
+        runs.append(_iterations_at(sc, 2))
+    (_, fresh_jacobians, fresh), (_, kept_jacobians, kept) = runs
+    assert kept_jacobians < fresh_jacobians
+    _same_state(kept, fresh)
 
 
 def test_side_wall_drag_is_the_rigid_ducts_deficit():

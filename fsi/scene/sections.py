@@ -255,6 +255,21 @@ class Solver:
                             positive)
     max_retries: int = param(8, "-", "step halvings after a failed Newton before giving up",
                              non_negative)
+    # Measured 2026-12-25 (one core each): the shallow-channel demo's sweep 15 Jacobians and
+    # 69.5 s of solve at 1, 5 and 29.2 s at 10; the 2D valve demo's 186 and 25.5 s against
+    # 152 and 22.2 s; the 3D valve demo's (contact: its steps seldom cut tenfold) 171 and
+    # 497 s against 163 and 485 s; every result the same to the Newton tolerance. Not the
+    # default: not measured on the iterative solvers nor on Turek & Hron's steady scenes, and
+    # the Newton counts the benchmarks report are of fresh Jacobians.
+    jacobian_reuse: int = param(
+        1, "-", "steady solves (the load ramp and a sweep's steps): Newton keeps a Jacobian "
+        "and its factorisation for up to this many iterations, from one step to the next too, "
+        "while each of its steps cuts the residual tenfold (a fresh one after a step that "
+        "does not and after a failed solve); 1: a fresh one at every iteration. Pays where "
+        "factorising dominates and the problem is nearly linear in the swept value (the "
+        "shallow channel's sweep: 0.42 of the time). time.jacobian_reuse is a transient "
+        "run's; [solver.petsc] snes_lag_jacobian overrides both", positive,
+    )
     linear_solver: str = param(
         "direct", "-", "'direct' (MUMPS: LU, or LDL^T for a static wall alone, whose Jacobian "
         "is symmetric) or 'iterative' (FGMRES with field splits and AMG; "

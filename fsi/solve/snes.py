@@ -196,12 +196,14 @@ class NonlinearProblem:
 
         comm = u.function_space.mesh.comm
         # Newton assembles the Jacobian at every this many iterations (1: at every one); a
-        # solve starts with a fresh one unless keep_across_solves (a transient run's steps),
-        # and a kept one that has gone stale is replaced.
+        # solve starts with a fresh one unless keep_across_solves (a transient run's steps, a
+        # sweep's) and the last solve converged, and a kept one that has gone stale is
+        # replaced.
         self.jacobian_lag = 1
         self.keep_across_solves = False
         self._age = None  # iterations since the Jacobian was assembled (None: assemble)
         self._kept_from = None  # the residual norm where the Jacobian was last used
+        self._last_converged = True
         self.snes = PETSc.SNES().create(comm)
         self.snes.setOptionsPrefix(petsc_options_prefix)
         user = dict(petsc_options or {})
@@ -340,6 +342,8 @@ class NonlinearProblem:
         """Newton from the current `u`; `u` holds the last iterate on return (check the report)."""
         self.u.x.petsc_vec.copy(self.x)
         self._steps, self.stalled = [], ""
+        if not self._last_converged:  # a kept Jacobian outlives a converged solve only
+            self._age = None
         t0 = PETSc.Log.getTime()
         try:
             self.snes.solve(None, self.x)
@@ -365,6 +369,7 @@ class NonlinearProblem:
             iterations=self.snes.getIterationNumber(),
             residual_norms=tuple(float(r) for r in np.atleast_1d(history)),
         )
+        self._last_converged = report.converged
         log.debug("newton: %s in %d iterations", report.reason, report.iterations)
         return report
 

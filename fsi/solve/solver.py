@@ -219,6 +219,10 @@ def _continue(solver: Solver, system: "ParameterSystem", start: float, targets: 
         attempt = control if law is None else dataclasses.replace(
             control, max_retries=min(control.max_retries, RETRIES_BEFORE_FALLBACK))
         try:
+            # Kept from one step to the next too: the last step's converged Jacobian is a
+            # good one for the next where the problem is nearly linear in the parameter.
+            solver.problem.jacobian_lag = _steady_reuse(solver.scene)
+            solver.problem.keep_across_solves = solver.problem.jacobian_lag > 1
             natural(system, start, targets[len(reached):], attempt, step, name=name,
                     first=first)
             return reached
@@ -236,6 +240,14 @@ def _continue(solver: Solver, system: "ParameterSystem", start: float, targets: 
             system.set_parameter(start)
             switch_mesh_law(solver, law)
             system.problem = solver.problem
+        finally:
+            solver.problem.jacobian_lag = 1
+            solver.problem.keep_across_solves = False
+
+
+def _steady_reuse(scene) -> int:
+    """solver.jacobian_reuse, or 1 where the user's own snes_lag_jacobian governs."""
+    return 1 if "snes_lag_jacobian" in scene.solver.petsc else scene.solver.jacobian_reuse
 
 
 def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None,
@@ -290,9 +302,10 @@ CARRIED_MAX_ITERATIONS = 10
 # the solution a kept factorisation's step costs a residual and a back-solve. Measured on the
 # wide 3D membrane's demo mesh (87k dofs, its coarse solve's state carried): 5 iterations and
 # 14.7 s of fine solve where a fresh Jacobian at every one took 4 and 24.6 s, the deflection
-# alike to 1e-13. Not from rest: the load ramp's steps need fresh Jacobians (the coarse solve
-# took 22.8 s instead of 7.3); nor in a sweep's steps: the 3D valve demo's with a lag of 10 took
-# 682 iterations, 309 Jacobians and 815 s of solve against 170, 170 and 406 s (docs/valve.md).
+# alike to 1e-13. The load ramp's and a sweep's steps keep one only with solver.jacobian_reuse
+# (default 1): kept there before a fresh one's first step was judged (fsi.solve.snes.STALE),
+# it made the coarse solve 22.8 s instead of 7.3 and the 3D valve demo's sweep 682 iterations
+# and 815 s instead of 170 and 406; judged so, 214 iterations and 510 s against 168 and 534.
 CARRIED_JACOBIAN_REUSE = 10
 
 
@@ -318,7 +331,8 @@ def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport
     problem.set_tolerances(rtol=0.0, atol=atol,
                            max_it=min(s.max_iterations, CARRIED_MAX_ITERATIONS))
     # A user's own snes_lag_jacobian stays theirs.
-    problem.jacobian_lag = 1 if "snes_lag_jacobian" in s.petsc else CARRIED_JACOBIAN_REUSE
+    problem.jacobian_lag = (1 if "snes_lag_jacobian" in s.petsc
+                            else max(CARRIED_JACOBIAN_REUSE, s.jacobian_reuse))
     try:
         report = system.solve()
     finally:
