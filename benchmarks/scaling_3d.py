@@ -120,8 +120,11 @@ def measure(scene_file: Path, overrides: dict) -> dict:
     t2 = time.perf_counter()
     obs = observables(solver.disc)
     memory = comm.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+    pc = solver.problem.snes.getKSP().getPC().getType()
     return {"ranks": comm.size, "dofs": solver.dofs, "build_s": t1 - t0, "solve_s": t2 - t1,
             "newton_steps": len(steps), "krylov_per_newton_step": steps,
+            # MUMPS's LU, or its LDL^T where the Jacobian is symmetric (a static wall alone).
+            "factorisation": {"lu": "LU", "cholesky": "LDLᵀ"}.get(pc, pc),
             "peak_memory_mb": memory, "kb_per_dof": memory * 1024 / solver.dofs,
             "max_deflection": obs["max_deflection"],
             # The channel's membrane bulges out: its largest outward deflection.
@@ -160,7 +163,8 @@ def table(rows: list[dict]) -> str:
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         its = r["krylov_per_newton_step"]
-        krylov = (f"{sum(its) / len(its):.0f}, {max(its)}" if its and max(its) > 1 else "– (LU)")
+        krylov = (f"{sum(its) / len(its):.0f}, {max(its)}" if its and max(its) > 1
+                  else f"– ({r.get('factorisation', 'LU')})")
         lines.append(
             f"| {r['case']} | {r['ranks']} | {r['dofs']} | {r['newton_steps']} | {krylov} | "
             f"{r['solve_s']:.1f} | {r['peak_memory_mb']:.0f} | {r['kb_per_dof']:.1f} | "

@@ -49,11 +49,16 @@ def test_scaling_smoke(tmp_path):
     assert iterative["max_deflection"] == pytest.approx(direct["max_deflection"], rel=1e-6)
     assert max(iterative["krylov_per_newton_step"]) > 1  # Krylov counts are recorded
     assert channel["max_deflection"] > 0 and channel["peak_memory_mb"] > 0
+    # The plate alone is symmetric (LDL^T), the coupled channel is not (LU); the table says so.
+    assert (direct["factorisation"], channel["factorisation"]) == ("LDLᵀ", "LU")
     for key in ("max_deflection", "pressure_drop"):
         assert channel_iterative[key] == pytest.approx(channel[key], rel=1e-6)
     assert float(channel_iterative["vs_direct"]) < 1e-6
     text = docs.read_text()
     assert "old" not in text and "| membrane, 4 plane cells, iterative | 1 |" in text
+    row = next(line for line in text.splitlines()
+               if line.startswith("| membrane, 4 plane cells, direct | 1 |"))
+    assert "| – (LDLᵀ) |" in row
 
 
 def test_generated_block_is_replaced_or_refused(tmp_path):
