@@ -305,7 +305,8 @@ CARRIED_MAX_ITERATIONS = 10
 # alike to 1e-13. The load ramp's and a sweep's steps keep one only with solver.jacobian_reuse
 # (default 1): kept there before a fresh one's first step was judged (fsi.solve.snes.STALE),
 # it made the coarse solve 22.8 s instead of 7.3 and the 3D valve demo's sweep 682 iterations
-# and 815 s instead of 170 and 406; judged so, 214 iterations and 510 s against 168 and 534.
+# and 815 s instead of 170 and 406; judged so (and kept across its steps), 230 iterations and
+# 485 s against 168 and 497 (measured 2026-12-25).
 CARRIED_JACOBIAN_REUSE = 10
 
 
