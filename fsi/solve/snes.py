@@ -41,7 +41,7 @@ LIFTING_ROUNDOFF = 1e-13
 # first step is judged too: kept after a step that did not reach its quadratic range, it took
 # the 3D membrane demo at 40 kPa (55k dofs, its coarse solve's state carried) through chord
 # steps that stalled near 7e-3 until the iteration limit and a load ramp from rest: 34 Newton
-# iterations and 114 s, against 6 and 32 s with a fresh Jacobian at every one.
+# iterations and 106 s of solve; judged so, 9 and 17 s (a fresh one at every iteration: 6).
 STALE = 0.1
 # Newton has stalled against the elements' validity when the pre-check cut each of the last
 # STALL_STEPS steps and the residual stayed within STALL_DROP over them: its iterates creep
