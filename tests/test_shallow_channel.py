@@ -252,14 +252,17 @@ def test_jacobian_reuse_in_a_sweep_saves_factorisations_not_accuracy():
     flow rate): fewer Jacobians assembled and factorised than a fresh one at every iteration
     (1; measured 2 against 9), the same states to the solver's tolerance; 1 and 2 ranks."""
     runs = []
-    for reuse in (1, 10):
+    for reuse, petsc in ((1, {}), (10, {}), (10, {"snes_lag_jacobian": 1})):
         sc = demo(**{**COARSE, "mesh.plane_cells": 4, "mesh.length_cells": 4,
                      "sweep.parameter": "fluid.inlet_velocity",
-                     "sweep.values": [2e-6, 4e-6, 6e-6], "solver.jacobian_reuse": reuse})
+                     "sweep.values": [2e-6, 4e-6, 6e-6], "solver.jacobian_reuse": reuse,
+                     "solver.petsc": petsc})
         runs.append(_iterations_at(sc, 2))
-    (_, fresh_jacobians, fresh), (_, kept_jacobians, kept) = runs
+    (_, fresh_jacobians, fresh), (_, kept_jacobians, kept), (_, theirs, _) = runs
     assert kept_jacobians < fresh_jacobians
     _same_state(kept, fresh)
+    # The user's own PETSc lag replaces it: a lag of 1 assembles as often as reuse 1.
+    assert theirs == fresh_jacobians
 
 
 def test_side_wall_drag_is_the_rigid_ducts_deficit():

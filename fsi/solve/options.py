@@ -137,3 +137,9 @@ def refusal(user: dict, err, what: str) -> SceneError:
     what failed, the option PETSc's message is about if it can be told, and PETSc's words."""
     return SceneError(f"scene key 'solver.petsc' = {user!r}: {culprit(user, err.said)}{what} "
                       f"({err})")
+
+
+def jacobian_reuse(petsc: dict, own: int) -> int:
+    """`own` (the iterations a scene keeps a Jacobian for), or 1 where the user's own
+    snes_lag_jacobian in solver.petsc sets the lag instead."""
+    return 1 if "snes_lag_jacobian" in petsc else own

@@ -221,7 +221,9 @@ def _continue(solver: Solver, system: "ParameterSystem", start: float, targets: 
         try:
             # Kept from one step to the next too: the last step's converged Jacobian is a
             # good one for the next where the problem is nearly linear in the parameter.
-            solver.problem.jacobian_lag = _steady_reuse(solver.scene)
+            settings = solver.scene.solver
+            solver.problem.jacobian_lag = options.jacobian_reuse(settings.petsc,
+                                                                 settings.jacobian_reuse)
             solver.problem.keep_across_solves = solver.problem.jacobian_lag > 1
             natural(system, start, targets[len(reached):], attempt, step, name=name,
                     first=first)
@@ -243,11 +245,6 @@ def _continue(solver: Solver, system: "ParameterSystem", start: float, targets: 
         finally:
             solver.problem.jacobian_lag = 1
             solver.problem.keep_across_solves = False
-
-
-def _steady_reuse(scene) -> int:
-    """solver.jacobian_reuse, or 1 where the user's own snes_lag_jacobian governs."""
-    return 1 if "snes_lag_jacobian" in scene.solver.petsc else scene.solver.jacobian_reuse
 
 
 def solve_scene(solver: Solver, on_value=None, values: list[float] | None = None,
@@ -331,9 +328,8 @@ def _from_state(solver: Solver, system: ParameterSystem, initial) -> SolveReport
     # A good start converges in a few iterations; one that needs more is left for the ramp.
     problem.set_tolerances(rtol=0.0, atol=atol,
                            max_it=min(s.max_iterations, CARRIED_MAX_ITERATIONS))
-    # A user's own snes_lag_jacobian stays theirs.
-    problem.jacobian_lag = (1 if "snes_lag_jacobian" in s.petsc
-                            else max(CARRIED_JACOBIAN_REUSE, s.jacobian_reuse))
+    problem.jacobian_lag = options.jacobian_reuse(
+        s.petsc, max(CARRIED_JACOBIAN_REUSE, s.jacobian_reuse))
     try:
         report = system.solve()
     finally:

@@ -21,6 +21,7 @@ import numpy as np
 from mpi4py import MPI
 
 from fsi.scene import TIME_DEPENDENT
+from fsi.solve.options import jacobian_reuse
 from fsi.solve.snes import SolveReport
 
 log = logging.getLogger(__name__)
@@ -112,7 +113,7 @@ def _steps(solver, clock: Clock, on_step) -> Clock:
     following = histories(scene)
     # The user's own PETSc lag, if given, stays theirs (it counts from each solve's start too
     # unless they make it persist across solves).
-    reuse = 1 if "snes_lag_jacobian" in scene.solver.petsc else tc.jacobian_reuse
+    reuse = jacobian_reuse(scene.solver.petsc, tc.jacobian_reuse)
     problem.keep_across_solves = reuse > 1
     every = tc.checkpoint_every
     kept_for = None  # the BDF coefficients the kept Jacobian was assembled with
