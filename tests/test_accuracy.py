@@ -81,6 +81,33 @@ def test_sweep_values_each_get_an_estimate(shared_tmp):
         single["relative"]["max_deflection"], rel=1e-4)
 
 
+def test_a_scene_builds_the_same_forms_however_many_constants_exist_before_it(comm):
+    """The coarse mesh of an error estimate (or any second build in a process) reuses the
+    compiled forms of the first: its residual's signature is the first build's even where
+    the Constants it creates straddle a power of ten in UFL's count (which, ordered by repr,
+    put Constant 15 before Constant 2 and recompiled the paper scene's contact term)."""
+    import itertools
+
+    import ufl
+
+    from fsi.accuracy.estimate import coarser
+    from fsi.devices import device_for
+
+    fine = coarse(**{"mesh.membrane_cells": 4, "mesh.fluid_cells": 4})
+    def signature(scene):
+        solver = build(scene, comm)
+        solver.problem.destroy()
+        return solver.disc.residual.signature()
+
+    first = signature(fine)
+    for offset in (1, 2, 3, 5, 8, 13):
+        # (Every rank's counter moves alike: builds are collective.)
+        start = 10 ** (len(str(next(ufl.Constant._counter))) + 1) - offset
+        ufl.Constant._counter = itertools.count(start)
+        for scene in (fine, coarser(fine, device_for(fine))[0]):
+            assert signature(scene) == first, offset
+
+
 def test_auto_estimate_follows_its_cost_rule():
     """auto: off where the coarse solve's predicted cost exceeds 30 % of the run (a short 2D
     run, where the fixed cost of a build dominates), on where it does not (a long 3D run);
