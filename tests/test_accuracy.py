@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import ROOT, coarse, write_data
+from conftest import ROOT, coarse, valve, write_data
 from fsi import scene as scenes
 from fsi.accuracy import data as measured
 from fsi.accuracy.fit import fit
@@ -109,18 +109,26 @@ def test_a_scene_builds_the_same_forms_however_many_constants_exist_before_it(co
 
 
 def test_auto_estimate_follows_its_cost_rule():
-    """auto: off where the coarse solve's predicted cost exceeds 30 % of the run (a short 2D
-    run, where the fixed cost of a build dominates), on where it does not (a long 3D run);
-    decided from the times given, so the test does not depend on this machine's speed."""
-    from fsi.accuracy.estimate import AUTO_LIMIT, decide, predicted_fraction
+    """auto: off where the coarse solve's predicted cost exceeds both 30 % of the run and 1 s
+    (a long 2D valve sweep, whose fixed layer counts leave its coarse mesh 0.4 of its cells),
+    on where it does not (a short 2D run, whatever its share; a long 3D run); decided from
+    the times given, so the test does not depend on this machine's speed."""
+    from fsi.accuracy.estimate import (AUTO_LIMIT, AUTO_SECONDS, coarser, decide,
+                                       predicted_fraction)
     from fsi.devices import device_for
 
     scene = coarse()
     device = device_for(scene)
-    skipped, why = decide("auto", device, scene, run_time=0.2, dim=2)
+    assert predicted_fraction(device, scene, coarser(scene, device)[0], 0.2, 2) > AUTO_LIMIT
+    assert decide("auto", device, scene, run_time=0.2, dim=2)[0] is not None
+    assert decide("off", device, scene, run_time=0.2, dim=2)[0] is None
+    long = valve()
+    device = device_for(long)
+    share = predicted_fraction(device, long, coarser(long, device)[0], 100.0, 2)
+    assert share > AUTO_LIMIT and share * 100.0 > AUTO_SECONDS
+    skipped, why = decide("auto", device, long, run_time=100.0, dim=2)
     assert skipped is None and f"{AUTO_LIMIT:.0%}" in why and "'on'" in why
-    assert decide("on", device, scene, run_time=0.2, dim=2)[0] is not None
-    assert decide("off", device, scene, run_time=100.0, dim=2)[0] is None
+    assert decide("on", device, long, run_time=100.0, dim=2)[0] is not None
     plate = demo("membrane_3d.toml", **{"mesh.plane_cells": 8})
     device = device_for(plate)
     chosen, _ = decide("auto", device, plate, run_time=10.0, dim=3)

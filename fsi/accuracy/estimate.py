@@ -38,8 +38,12 @@ QUANTITIES = ("max_deflection", "max_outward_deflection", "min_gap", "pressure_d
 # where it is at most this fraction of a wall pushed in (the tails of its deflected shape).
 MINOR_BULGE = 0.1
 # solver.error_estimate = "auto" estimates where the coarse solve is predicted to cost at
-# most this fraction of the run's own build and solve.
+# most this fraction of the run's own build and solve, or at most AUTO_SECONDS: a short run
+# (a 2D demo's coarse solve takes 0.1-0.6 s, 28-38 % of its run) gets its error bars at a
+# cost nobody waits for, and whether it does no longer hangs on its timing's noise or on
+# whether its forms were compiled in this run (the paper scene: 34 or 8 %).
 AUTO_LIMIT = 0.3
+AUTO_SECONDS = 1.0
 # The integer cell counts that set a device's cell sizes (every device reads membrane_cells).
 CELL_COUNTS = ("membrane_cells", "fluid_cells", "plane_cells", "length_cells", "wake_cells")
 
@@ -157,10 +161,10 @@ def decide(mode: str, device: Device, scene: Scene, run_time: float, dim: int
         return None, why
     if mode == "auto":
         share = predicted_fraction(device, scene, coarse, run_time, dim)
-        if share > AUTO_LIMIT:
+        if share > AUTO_LIMIT and share * run_time > AUTO_SECONDS:
             return None, (f"the coarse solve would cost about {share:.0%} of this run's "
-                          f"(solver.error_estimate = 'auto' spends at most {AUTO_LIMIT:.0%}); "
-                          "set solver.error_estimate = 'on' to have it")
+                          f"(solver.error_estimate = 'auto' spends at most {AUTO_LIMIT:.0%}, "
+                          f"or {AUTO_SECONDS:g} s); set solver.error_estimate = 'on' to have it")
     return coarse, ""
 
 

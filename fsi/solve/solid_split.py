@@ -13,9 +13,12 @@ and a GAMG threshold of 0.01 save Newton iterations, not time).
 What limits it is the Schur complement, not the AMG: at 4 plane cells, with both blocks
 solved exactly (MUMPS on the displacement block, LU on the 'selfp' matrix) FGMRES still needs
 35-123 iterations per Newton step (GAMG: 180-365), and the pressure mass matrix scaled by
-1/G + 1/kappa does no better (30-124). The inf-sup constant of a thin domain falls with its
-aspect ratio (t/L = 0.06 here), so neither approximation is close to the true Schur
-complement of this plate; a preconditioner that is robust in t/L is the open problem.
+1/G + 1/kappa does no better (30-124), nor does the least-squares commutator (PETSc's 'lsc'
+on the true Schur complement, its B B^T by LU, with or without diagonal scaling: 25-136,
+measured 2026-12-25 on the tetrahedra of the scaling benchmark, 4.5k dofs). The inf-sup
+constant of a thin domain falls with its aspect ratio (t/L = 0.06 here), so none of these
+approximations is close to the true Schur complement of this plate; a preconditioner that is
+robust in t/L is the open problem.
 """
 
 from __future__ import annotations
