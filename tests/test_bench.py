@@ -61,6 +61,26 @@ def test_scaling_smoke(tmp_path):
     assert "| – (LDLᵀ) |" in row
 
 
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the harness runs its cases in processes")
+def test_command_time_smoke(tmp_path):
+    """The whole-command benchmark times the command as typed, with its error estimate, and
+    without it (the bound's case), and says what the estimate adds."""
+    command_time = load_script(ROOT / "benchmarks" / "command_time.py")
+    docs = tmp_path / "performance.md"
+    docs.write_text("x\n<!-- command-time:begin -->\nold\n<!-- command-time:end -->\ntail\n")
+    result = command_time.main(["--repeats", "1", "--out", str(tmp_path), "--docs", str(docs)])
+    assert json.loads((tmp_path / "command_time.json").read_text()) == result
+    assert result["fsi_run_s"] > result["bare_imports_s"] > 0
+    assert result["difference_s"] == pytest.approx(
+        result["fsi_run_without_estimate_s"] - result["bare_imports_s"])
+    # The typed command made its estimate (auto: the coarse solve is short), the other not.
+    assert result["run_split_s"]["estimate"] > 0
+    plain = json.loads((tmp_path / "plain" / "summary.json").read_text())
+    assert plain["error_estimate"]["status"] == "off"
+    text = docs.read_text()
+    assert "old" not in text and "| what the error estimate adds |" in text
+
+
 def test_generated_block_is_replaced_or_refused(tmp_path):
     from fsi.report.scripts import replace_generated
 

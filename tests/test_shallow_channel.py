@@ -83,6 +83,29 @@ def test_reduced_model_summary_and_validity():
     assert squeezed["status"] == "collapsed" and "gap closes" in squeezed["why"]
 
 
+def test_brent_finds_bracketed_roots_as_scipy_does():
+    """The reduced model's root finder (the reduced model does not import scipy.optimize, whose
+    import took longer than the paper scene's solve): the same roots as scipy's brentq to the
+    last digit on smooth, steep and flat functions; a root at an end; no sign change refused."""
+    from scipy.optimize import brentq
+
+    from fsi.reduced.roots import NoRoot, brent
+
+    cases = [(lambda x: x**3 - 2.0, 0.0, 2.0), (lambda x: np.cos(x) - x, 0.0, 1.0),
+             (lambda x: np.exp(50 * x) - 1e10, 0.0, 1.0), (lambda x: (x - 0.3) ** 9, 0.0, 1.0),
+             (lambda x: np.tanh(1e4 * (x - 1e-3)), -1.0, 1.0)]
+    for f, a, b in cases:
+        for xtol, rtol in ((2e-12, 8.9e-16), (1e-15, 1e-13)):
+            got = brent(f, a, b, xtol=xtol, rtol=rtol, maxiter=200)
+            assert got == brentq(f, a, b, xtol=xtol, rtol=rtol, maxiter=200)
+    assert brent(lambda x: x**3 - 2.0, 0.0, 2.0) == pytest.approx(2 ** (1 / 3), rel=1e-14)
+    assert brent(lambda x: x - 1.0, 1.0, 3.0) == 1.0
+    with pytest.raises(NoRoot, match="same sign"):
+        brent(lambda x: x * x + 1.0, -1.0, 1.0)
+    with pytest.raises(NoRoot, match="iterations"):
+        brent(lambda x: (x - 0.3) ** 9, 0.0, 1.0, xtol=1e-300, rtol=0.0, maxiter=3)
+
+
 def test_reduced_sweep_is_fast():
     """The demo's whole sweep: each value a few milliseconds (the benchmark times it)."""
     r = model.estimate(scenes.load(DEMO))

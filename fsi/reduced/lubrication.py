@@ -18,7 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
+
+from fsi.reduced.roots import brent
 
 
 @dataclass(frozen=True)
@@ -70,8 +71,8 @@ def _inverse(g: np.ndarray, target: float, start: float, limit: float) -> float:
             raise Collapsed("the gap closes before the flow rate is carried")
         top = start + 2 * (top - start)
     top = min(top, limit)
-    return brentq(lambda s: float(_antiderivative(g, s)) - target, start, top,
-                  xtol=1e-14 * max(1.0, abs(top)), rtol=1e-15, maxiter=200)
+    return brent(lambda s: float(_antiderivative(g, s)) - target, start, top,
+                 xtol=1e-14 * max(1.0, abs(top)), rtol=1e-15, maxiter=200)
 
 
 def _open_range(section: Section, pe: float) -> tuple[float, float]:
@@ -135,5 +136,5 @@ def pressure_controlled(segments: list[Segment], dp: float, eta: float, pe: floa
         lo /= 10
     if excess(lo) > 0:  # even a vanishing flow needs more than dp: the gap is closed
         raise Collapsed(f"the gap is closed for any flow at external {pe:.4g} Pa")
-    Q = brentq(excess, lo, hi, xtol=1e-15 * Q0, rtol=1e-13, maxiter=200)
+    Q = brent(excess, lo, hi, xtol=1e-15 * Q0, rtol=1e-13, maxiter=200)
     return flow_controlled(segments, Q, eta, pe, stations)
