@@ -94,6 +94,7 @@ def test_a_scene_builds_the_same_forms_however_many_constants_exist_before_it(co
     from fsi.devices import device_for
 
     fine = coarse(**{"mesh.membrane_cells": 4, "mesh.fluid_cells": 4})
+
     def signature(scene):
         solver = build(scene, comm)
         solver.problem.destroy()
