@@ -41,7 +41,8 @@ MINOR_BULGE = 0.1
 # most this fraction of the run's own build and solve, or at most AUTO_SECONDS: a short run
 # (a 2D demo's coarse solve takes 0.1-0.6 s, 28-38 % of its run) gets its error bars at a
 # cost nobody waits for, and whether it does no longer hangs on its timing's noise or on
-# whether its forms were compiled in this run (the paper scene: 34 or 8 %).
+# whether its forms were compiled in this run (the paper scene: 23 % predicted with them
+# compiled, 30-35 % with them cached).
 AUTO_LIMIT = 0.3
 AUTO_SECONDS = 1.0
 # The integer cell counts that set a device's cell sizes (every device reads membrane_cells).
