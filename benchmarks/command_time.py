@@ -60,7 +60,7 @@ def measure(repeats: int, out: Path) -> dict:
         "estimate_adds_s": med["run"] - med["plain"],
         "target_difference_s": TARGET_S,
         "spread_s": {k: [min(v), max(v)] for k, v in times.items()},
-        "run_split_s": {k: summary.get(f"{k}_time_s", 0.0)
+        "run_split_s": {k: summary[f"{k}_time_s"]
                         for k in ("build", "solve", "output", "estimate")},
         "run_wall_in_process_s": summary["wall_time_s"],
     }
