@@ -90,6 +90,18 @@ def run(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     return final
 
 
+def floorless_gap(disc, obs: dict) -> str:
+    """Why a negative min_gap of a device without a floor is not a contact ('' if none): its
+    min_gap is geometry.H minus the deflection, the depth of a channel the wall is not over."""
+    if disc.domain.device.fluid or obs.get("min_gap", 0.0) >= 0.0:
+        return ""
+    H = disc.domain.dims.H * disc.scales.length
+    return (f"max deflection {obs['max_deflection']:.4g} m is past geometry.H = {H:.4g} m, so "
+            f"min_gap is negative ({obs['min_gap']:.4g} m): the {disc.domain.device.name} "
+            "device has no floor, nothing stops the wall there; a wall over a channel of that "
+            "depth would touch its floor (channel-3d models the contact)")
+
+
 def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, rows: list,
                t_start: float, previous: list | None = None, initial=None):
     """run() on one mesh: (the summary, the last solver, the rows). `rows` are the values a
@@ -109,7 +121,7 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         values = values[1:]  # a rebuilt value is solved from rest: no restart point needed
     solvers = [build(at_sweep_value(scene, values[0]) if rebuild and values else scene, comm)]
     reduced = reduced_model(scene)
-    said = {"leakage": False}  # warnings given once a run
+    said = {"leakage": False, "floorless": False}  # warnings given once a run
     totals = {"iterations": 0, "build": solvers[0].build_time, "assembly": 0.0, "solve": 0.0,
               "output": 0.0}
 
@@ -173,6 +185,10 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
                     said["leakage"] = True
                     log.warning("%s: %s", f"{sw.parameter} = {value:g}" if sw.parameter
                                 else "the solution", why)
+        if not said["floorless"] and floorless_gap(disc, obs):
+            said["floorless"] = True
+            log.warning("%s: %s", f"{sw.parameter} = {value:g}" if sw.parameter
+                        else "the solution", floorless_gap(disc, obs))
         X, d = membrane_profile(disc)
         k = len(rows)
         rows.append({"value": value, **obs, "newton_iterations": iterations})

@@ -212,3 +212,24 @@ def test_own_preconditioner_does_not_inherit_the_direct_defaults():
     common = {"mesh.plane_cells": 3, "mesh.membrane_cells": 1, "mesh.cell_type": "tetrahedron"}
     assert deflection(**common, **{"solver.petsc": krylov}) == pytest.approx(
         deflection(**common), rel=1e-6)
+
+
+def test_a_wall_past_H_is_told_it_has_no_floor(shared_tmp, caplog):
+    """The membrane has no channel under it: its min_gap is geometry.H minus the deflection,
+    and where the wall passes H (here H = 50 um under a 140-um deflection) the run says that
+    nothing stops it there, once; a wall short of H is not told."""
+    import logging
+
+    from fsi.run import run
+
+    coarse = {"mesh.plane_cells": 6, "mesh.membrane_cells": 1, "solver.error_estimate": "off"}
+    said = {}
+    for H in (50e-6, 200e-6):
+        caplog.clear()
+        scene = scenes.apply_overrides(scenes.load(DEMO), {**coarse, "geometry.H": H})
+        with caplog.at_level(logging.WARNING, logger="fsi"):
+            summary = run(scene, shared_tmp / f"H{H:g}", write_fields=False)
+        said[H] = [r.getMessage() for r in caplog.records if "no floor" in r.getMessage()]
+        assert summary["min_gap"] == pytest.approx(H - summary["max_deflection"], rel=1e-12)
+    assert summary["min_gap"] > 0 and not said[200e-6]
+    assert len(said[50e-6]) == 1 and "past geometry.H = 5e-05 m" in said[50e-6][0]
