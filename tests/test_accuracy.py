@@ -140,7 +140,8 @@ def test_auto_estimate_follows_its_cost_rule():
 def test_3d_estimate_is_solved_first_and_starts_the_fine_solve(shared_tmp):
     """A single 3D solve with an estimate solves the coarse mesh first and the fine mesh from
     its solution: fewer Newton iterations and Jacobians than from rest, the same answer, and
-    the estimate that the two meshes' own solves give; 1 and 2 ranks."""
+    the estimate that the two meshes' own solves give; with the estimate off the coarse solve
+    still starts the fine one, and nothing is estimated; 1 and 2 ranks."""
     from fsi.accuracy.estimate import coarser
     from fsi.devices import device_for
 
@@ -160,6 +161,11 @@ def test_3d_estimate_is_solved_first_and_starts_the_fine_solve(shared_tmp):
     q_2h = observables_of(solved(coarser(alone, device_for(alone))[0]))["max_deflection"]
     assert est["relative"]["max_deflection"] == pytest.approx(
         abs(q - q_2h) / (2.0 ** est["order"] - 1) / q, rel=1e-6)
+    off = run(alone, shared_tmp / "off", write_fields=False)
+    assert off["error_estimate"]["status"] == "off" and "relative" not in off["error_estimate"]
+    assert "solved first" in off["error_estimate"]["why"]
+    assert off["newton_iterations"] == summary["newton_iterations"] < its[0]
+    assert off["max_deflection"] == pytest.approx(summary["max_deflection"], rel=1e-12)
 
 
 def test_odd_cell_counts_coarsen_to_half_rounded_down():

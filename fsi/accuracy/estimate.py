@@ -247,11 +247,12 @@ def coarse_first(scene: Scene, comm: MPI.Comm, dim: int) -> dict | None:
     solve's first guess (Newton on the wide membrane's demo mesh then takes 4 iterations
     where it takes 8 from rest, docs/error_estimate.md). It pays for itself there: the whole
     command took less CPU with the estimate than without it (31.2 against 43.3 s), so 'auto'
-    makes it in 3D whatever its share. None where none is to be made (a sweep, 2D, 'off', a
-    target error, no coarser mesh) or the coarse solve fails (the estimate then tries it
-    again after the run, from the fine solution)."""
-    if scene.sweep.parameter or dim != 3 or scene.solver.error_estimate == "off" \
-            or scene.solver.target_error:
+    makes it in 3D whatever its share, and 'off' too, as the fine solve's first guess alone
+    (the demo 10.6 against 22.9 s, a 20-um plate 23 against 190 s: docs/error_estimate.md).
+    None where none is to be made (a sweep, 2D, a target error, no coarser mesh) or the
+    coarse solve fails (the estimate then tries it again after the run, from the fine
+    solution)."""
+    if scene.sweep.parameter or dim != 3 or scene.solver.target_error:
         return None
     coarse, _ = runnable_coarser(scene, device_for(scene))
     if coarse is None:
@@ -276,10 +277,14 @@ def estimate(scene: Scene, rows: list[dict], comm: MPI.Comm, run_time: float, di
     rows of the coarse scene already solved (refinement to a target), used as they are;
     `state`: the run's solution, the coarse solve's first guess; `first`: the coarse solve
     made before the run (coarse_first)."""
+    mode = scene.solver.error_estimate
+    if mode == "off":
+        made = (f" (its coarse mesh was solved first, {first['time_s']:.3g} s, as the fine "
+                "solve's first guess alone)" if first is not None else "")
+        return {"status": "off", "why": f"solver.error_estimate = 'off'{made}"}
     if first is not None:
         previous = first["rows"]
     device = device_for(scene)
-    mode = scene.solver.error_estimate
     if mode == "auto" and scene.solver.target_error:
         mode = "on"  # a target needs the estimate whatever it costs
     # Every rank must decide alike (the coarse solve is collective): the slowest rank's time.

@@ -282,8 +282,10 @@ class Solver:
         "auto", "-", "discretisation error estimate of every reported quantity in "
         "summary.json: 'on' (the scene solved again with every cell twice as large, "
         "Richardson with the device's measured order; a count of 1 is kept and its "
-        "direction's error named as left out), 'off', or 'auto' (on where that is "
-        "predicted to cost at most 30 % of the run, or at most 1 s); a transient scene's 'on' "
+        "direction's error named as left out), 'off' (a single 3D solve still solves the "
+        "coarse mesh first, as its first guess: faster than from rest), or 'auto' (on where "
+        "that is predicted to cost at most 30 % of the run, or at most 1 s); a transient "
+        "scene's 'on' "
         "also runs it at twice time.step (its 'auto' is off: the two runs cost about as much "
         "as it)",
         one_of("auto", "on", "off"),
