@@ -1,7 +1,8 @@
 """A transient scene's run: from its initial state through time to time.end, writing a row of
 timeseries.csv after every step (so a failure keeps what was computed), the fields every
 time.output_every steps, checkpoints every time.checkpoint_every steps, and summary.json with
-the last values and, where the series has become periodic, mean, amplitude and frequency."""
+the last values and, where the series has become periodic, mean, amplitude and frequency;
+where a load steps, the response times of what it moves."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from fsi.report.contact import summary_block as contact_summary
 from fsi.report.observables import displaced_volume, membrane_profile, observables
 from fsi.report.output import FieldSeries, Results, scene_toml
 from fsi.report.periodic import periodic
+from fsi.report.response import responses
 from fsi.report.plots import plot_results
 from fsi.scene import Scene, SceneError, check_resumable
 from fsi.solve import build, solve_scene
@@ -97,6 +99,9 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
 
     def summary(status: str, **extra) -> dict:
         last, run = rows[-1], run_totals(jacobians=solver.problem.jacobians)
+        periodic_state = {k: p for k in PERIODIC if k in last
+                          for p in [periodic([r["time"] for r in rows], [r[k] for r in rows])]
+                          if p is not None}
         return {
             "status": status,
             "converged": status == "done",
@@ -108,9 +113,9 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             **{k: last[k] for k in QUANTITIES if k in last},
             **contact_summary(last),
             **closing_time(rows),
-            "periodic": {k: p for k in PERIODIC if k in last
-                         for p in [periodic([r["time"] for r in rows], [r[k] for r in rows])]
-                         if p is not None},
+            "periodic": periodic_state,
+            # (an oscillation has no end to time a response to)
+            **responses(scene, rows, [k for k in PERIODIC if k not in periodic_state]),
             "newton_iterations": run["iterations"],
             "mean_newton_iterations": run["iterations"] / max(1, len(rows) - 1),
             "jacobians": run["jacobians"],  # assembled (a factorisation each, direct solver)
@@ -170,6 +175,7 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             log.warning("%s has not settled: its amplitude changed by %+.1f %% over its last "
                         "period, so its mean, amplitude and frequency are a transient's "
                         "(a later time.end settles them)", name, 100 * p["amplitude_change"])
+    _say_response(final.get("response"))
     results.write_json("summary.json", final)  # kept, should the estimate's runs fail
     final["error_estimate"] = estimate(
         scene, final, out_dir,
@@ -179,6 +185,21 @@ def run_transient(scene: Scene, out_dir: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     results.write_json("summary.json", final)
     _finish(series, results, comm, disc)
     return final
+
+
+def _say_response(block: dict | None) -> None:
+    if not block:
+        return
+    times = {k: r for k, r in block.items() if isinstance(r, dict)}
+    log.info("response to the step at t = %g s: %s", block["step_at_s"], "; ".join(
+        f"{k.replace('_', ' ')} t63 {r['t63_s']:.4g} s, t90 {r['t90_s']:.4g} s"
+        for k, r in times.items()))
+    for name, r in times.items():
+        if not r["settled"]:
+            log.warning("%s has not settled by time.end: over the last tenth of the time since "
+                        "the step it was up to %.1f %% of its change from its last value, so "
+                        "its response times are against a value still moving (a later "
+                        "time.end settles them)", name, 100 * r["last_change"])
 
 
 def _finish(series, results: Results, comm, disc) -> None:

@@ -12,6 +12,7 @@ from mpi4py import MPI
 import fsi.transient
 from conftest import ROOT, env_for_subprocess
 from fsi.report.periodic import periodic
+from fsi.report.response import response, switch_time
 from fsi.run import RunFailed, load_scene, run
 from fsi.scene import SceneError, apply_overrides, from_dict
 from fsi.scene.histories import parse
@@ -125,6 +126,37 @@ def test_periodic_state_of_a_known_signal():
     assert p["mean"] == pytest.approx(2.0, abs=0.02)
     assert p["amplitude"] == pytest.approx(3.0, rel=1e-2)
     assert periodic(t, 1.0 - np.exp(-t)) is None  # no period: nothing made up
+
+
+def test_response_of_a_first_order_step():
+    """1 - exp(-t/tau), stepped at T0: t63 = tau and t90 = tau ln 10 from the step, settled;
+    cut at 1.5 tau it has not settled and its times are against its last value; a pulse
+    (t exp(-t), back at 0) and a jump within the first step have none."""
+    tau, T0 = 0.01, 0.004
+    t = np.arange(0.0, T0 + 8 * tau, tau / 200)
+    y = np.where(t > T0, 2.0 * (1.0 - np.exp(-(t - T0) / tau)), 0.0) + 3.0
+    r = response(t, y, T0)
+    reached = 1.0 - np.exp(-(t[-1] - T0) / tau)  # of the way to the asymptote at the end
+    for key, f in (("t63_s", 1.0 - np.exp(-1.0)), ("t90_s", 0.9)):
+        assert r[key] == pytest.approx(-tau * np.log(1.0 - f * reached), rel=1e-5)
+    assert r["t63_s"] == pytest.approx(tau, rel=1e-3)
+    assert r["settled"] and r["overshoot"] == 0.0 and (r["start"], r["end"]) == (3.0, y[-1])
+    cut = t <= T0 + 1.5 * tau
+    early = response(t[cut], y[cut], T0)
+    assert not early["settled"] and early["last_change"] == pytest.approx(
+        (np.exp(-1.35) - np.exp(-1.5)) / (1.0 - np.exp(-1.5)), rel=1e-2)
+    assert early["t63_s"] < 0.75 * tau
+    assert response(t, t * np.exp(-t / tau), 0.0) is None
+    assert response(t, np.where(t > 0, 1.0, 0.0), 0.0) is None
+    assert response(t, np.ones_like(t), 0.0) is None
+
+
+def test_response_is_timed_from_one_step_of_the_loads():
+    valve = ROOT / "demos" / "valve_step.toml"
+    assert switch_time(load_scene(valve)) == 0.0
+    assert switch_time(load_scene(valve, ['time.external_pressure="step 0.01"'])) == 0.01
+    assert switch_time(load_scene(valve, ['time.external_pressure="ramp 0.01"'])) is None
+    assert switch_time(load_scene(valve, ['time.inlet_velocity="sine 10 1e-3"'])) is None
 
 
 def test_periodic_state_after_larger_swings_in_the_second_half():
@@ -580,6 +612,32 @@ def test_crank_nicolson_pressure_is_the_new_times(shared_tmp):
         scene = load_scene(valve, coarse + [f"time.step={dt}", f'time.scheme="{scheme}"'])
         drop[scheme] = run(scene, shared_tmp / scheme, write_fields=False)["pressure_drop"]
     assert drop["crank-nicolson"] == pytest.approx(drop["bdf2"], rel=0.03)
+
+
+def test_valve_step_reports_its_response_and_whether_it_settled(shared_tmp, caplog):
+    """The valve switched on (coarse, 4 ms of its ~10-ms response): summary.json's response
+    times are the time series' own, measured from the step; not settled, and the run says so;
+    the outflow (a pulse back to the held inflow) and the pressure drop (a leap at the step)
+    have none, nor has the deflection into the channel (0 while the flow bulges the wall out
+    at the step: the displaced volume times the wall)."""
+    import logging
+
+    valve = ROOT / "demos" / "valve_step.toml"
+    scene = load_scene(valve, ["mesh.membrane_cells=1", "mesh.fluid_cells=1",
+                               "time.end=0.004", "time.step=2e-4"])
+    with caplog.at_level(logging.INFO, logger="fsi"):
+        summary = run(scene, shared_tmp / "valve", write_fields=False)
+    block = summary["response"]
+    assert block["step_at_s"] == 0.0
+    assert "displaced_volume" in block
+    assert not {"flow_rate", "pressure_drop", "max_deflection"} & set(block)
+    d = np.genfromtxt(shared_tmp / "valve" / "timeseries.csv", delimiter=",", names=True)
+    assert d["displaced_volume"][0] < 0.0 and d["max_deflection"][0] == 0.0
+    again = response(d["time"], d["displaced_volume"], 0.0)
+    assert block["displaced_volume"] == pytest.approx(again, rel=1e-9)
+    assert 0.0 < again["t63_s"] < again["t90_s"] < 0.004 and not again["settled"]
+    said = [r.getMessage() for r in caplog.records if "has not settled" in r.getMessage()]
+    assert any(m.startswith("displaced_volume has not settled by time.end") for m in said)
 
 
 @pytest.mark.parametrize("scheme", ["bdf2", "crank-nicolson"])
