@@ -264,6 +264,13 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
     est = estimate(scene, rows, comm, run_time, dim, solvers[-1].dofs, previous,
                    state=solvers[-1].disc.state, first=first)
     log.info("%s", describe(est))
+    if reduced is not None and reduced.get("status") == "ok" and reduced["outside_validity"] \
+            and rows:
+        log.info("the reduced model (summary.json's reduced_model) is outside its validity "
+                 "here (%s): its pressure drop %.4g Pa is %+.1f %% from the solve's",
+                 "; ".join(reduced["outside_validity"]), reduced["pressure_drop"],
+                 100 * (reduced["pressure_drop"] / rows[-1]["pressure_drop"] - 1)
+                 if rows[-1].get("pressure_drop") else float("nan"))
     closed = any(r.get("lubrication_flow") for r in rows)  # a 2D valve that closed
     if est["status"] != "done" and closed and not said["leakage"]:
         log.warning("%s", UNCHECKED_LEAKAGE_QUADS if scene.mesh.cell_type == "quadrilateral"

@@ -225,6 +225,11 @@ def test_a_single_layer_leaves_its_share_out_and_says_so(velocity, came, shared_
         abs(q - q_2h) / (2.0 ** est["order"] - 1) / q, rel=1e-6)
     said = [r.getMessage() for r in caplog.records if "estimated relative" in r.getMessage()]
     assert len(said) == 1 and "mesh.membrane_cells, mesh.fluid_cells = 1 not halved" in said[0]
+    # Past a bulge of 0.3 H the reduced model in the summary is outside its validity: said.
+    outside = [r.getMessage() for r in caplog.records if "outside its validity" in r.getMessage()]
+    broken = summary["reduced_model"]["outside_validity"]
+    assert [w.split(" = ")[0] for w in broken] == (["bulge/H"] if velocity > 1e-5 else [])
+    assert len(outside) == (velocity > 1e-5)
 
 
 def test_a_partial_estimate_never_meets_a_target(shared_tmp):
