@@ -170,6 +170,9 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         touch = disc.contact.touching * disc.scales.length
         return {"closing_pressure": closing_pressure(rows, sw.parameter, touch)}
 
+    def at_value(value) -> str:
+        return f"{sw.parameter} = {value:g}" if sw.parameter else "the solution"
+
     def on_value(value, report, iterations):
         t0 = time.perf_counter()
         disc = solvers[-1].disc
@@ -183,12 +186,11 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
                 why = unresolved_leakage(obs)
                 if why and not said["leakage"]:  # once a run; every closed row has the bound
                     said["leakage"] = True
-                    log.warning("%s: %s", f"{sw.parameter} = {value:g}" if sw.parameter
-                                else "the solution", why)
-        if not said["floorless"] and floorless_gap(disc, obs):
+                    log.warning("%s: %s", at_value(value), why)
+        why = floorless_gap(disc, obs)
+        if why and not said["floorless"]:
             said["floorless"] = True
-            log.warning("%s: %s", f"{sw.parameter} = {value:g}" if sw.parameter
-                        else "the solution", floorless_gap(disc, obs))
+            log.warning("%s: %s", at_value(value), why)
         X, d = membrane_profile(disc)
         k = len(rows)
         rows.append({"value": value, **obs, "newton_iterations": iterations})

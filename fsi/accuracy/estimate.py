@@ -248,7 +248,7 @@ def coarse_first(scene: Scene, comm: MPI.Comm, dim: int) -> dict | None:
     where it takes 8 from rest, docs/error_estimate.md). It pays for itself there: the whole
     command took less CPU with the estimate than without it (31.2 against 43.3 s), so 'auto'
     makes it in 3D whatever its share, and 'off' too, as the fine solve's first guess alone
-    (the demo 10.6 against 22.9 s, a 20-um plate 23 against 190 s: docs/error_estimate.md).
+    (the demo 11.9 against 22.9 s, a 20-um plate 28 against 190 s: docs/error_estimate.md).
     None where none is to be made (a sweep, 2D, a target error, no coarser mesh) or the
     coarse solve fails (the estimate then tries it again after the run, from the fine
     solution)."""

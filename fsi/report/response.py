@@ -7,10 +7,10 @@ other one is constant or steps at the same T0 (a ramp, a sine or a table has no 
 to time a response from). A quantity that ends where it started (the valve's outflow, which
 returns to the held inflow: a pulse, not a step), or nearly so next to how far it went, has no
 response time; nor has one that made 63 % of its way within the first step (it jumped: the
-step cannot time it). Its end is the run's
-last value: where that is still moving the times are a transient's, and `settled` says so. A
-wall bulged out of the channel at the step (displaced_volume < 0) has no max_deflection
-response: that reads 0 until the wall passes its rest; displaced_volume times its motion.
+step cannot time it). Its end is the run's last value: where that is still moving the times
+are a transient's, and `settled` says so. A wall bulged out of the channel at the step
+(displaced_volume < 0) has no max_deflection response: that reads 0 until the wall passes
+its rest; displaced_volume times its motion.
 """
 
 from __future__ import annotations
