@@ -261,7 +261,7 @@ def test_error_estimate_of_a_transient_run_in_time_and_mesh(shared_tmp):
 
 def test_periodic_quantities_are_estimated_and_a_mean_on_its_amplitude():
     """A periodic state's mean, amplitude and frequency are estimated; a mean near zero (a
-    lift's) relative to its amplitude, not to itself."""
+    lift's) relative to its amplitude, not to itself; a step's response times too."""
     from fsi.accuracy.transient import compare, quantities
 
     def summary(mean, amplitude, frequency, uy):
@@ -276,6 +276,9 @@ def test_periodic_quantities_are_estimated_and_a_mean_on_its_amplitude():
     assert got["lift_amplitude"] == pytest.approx(3.0 / 3 / 100.0)
     assert got["lift_frequency"] == pytest.approx(0.3 / 3 / 5.0)
     assert got["displacement_A_y"] == pytest.approx(1e-4 / 3 / 1e-3)
+    stepped = {"response": {"step_at_s": 0.0, "displaced_volume": {"t63_s": 0.01,
+                                                                   "t90_s": 0.02}}}
+    assert quantities(stepped) == {"displaced_volume_t63": 0.01, "displaced_volume_t90": 0.02}
 
 
 def test_a_transient_estimate_names_the_counts_it_kept():

@@ -6,9 +6,10 @@ parts, each Richardson's from one more run of the scene:
 - the mesh's: the run again at the same step on the mesh with every cell twice as large, with
   the device's measured order, as a steady run's estimate (fsi.accuracy.estimate).
 
-A quantity's estimate is the sum of the two. Estimated: the summary's last values and, for a
-periodic state, each periodic quantity's mean, amplitude and frequency (a mean relative to the
-larger of itself and the amplitude: a lift's mean is near zero). The reruns cost about as much
+A quantity's estimate is the sum of the two. Estimated: the summary's last values, for a
+periodic state each periodic quantity's mean, amplitude and frequency (a mean relative to the
+larger of itself and the amplitude: a lift's mean is near zero), and after a step the response
+times t63 and t90. The reruns cost about as much
 as the run (1.3 times it on CSM3: twice the step takes more Newton iterations a step, and a
 coarser mesh's fixed costs are the same), more than 'auto' spends, so only 'on' makes them.
 With time.adaptive the step follows time.tolerance and has no "twice the step": only the
@@ -38,13 +39,16 @@ def order(time) -> float:
 
 def quantities(summary: dict) -> dict:
     """The estimated values of a transient summary: its last values (a steady run's, and the
-    displaced volume) and `<q>_mean`, `<q>_amplitude`, `<q>_frequency` of each periodic
-    quantity."""
+    displaced volume), `<q>_mean`, `<q>_amplitude`, `<q>_frequency` of each periodic
+    quantity and `<q>_t63`, `<q>_t90` of each one's response to a step."""
     last = estimated_keys(summary) + ["displaced_volume"]
     out = {k: summary[k] for k in last if isinstance(summary.get(k), float)}
     for q, p in summary.get("periodic", {}).items():
         for part in ("mean", "amplitude", "frequency"):
             out[f"{q}_{part}"] = p[part]
+    for q, r in summary.get("response", {}).items():
+        if isinstance(r, dict):  # (beside step_at_s)
+            out[f"{q}_t63"], out[f"{q}_t90"] = r["t63_s"], r["t90_s"]
     return out
 
 
