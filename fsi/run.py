@@ -230,6 +230,14 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
     first = coarse_first(scene, comm, dim) if initial is None and previous is None else None
     if first is not None:
         initial = first["state"]
+    elif initial is None and previous is None and sw.parameter and values and not rebuild:
+        # A 3D sweep's first value from the coarse mesh's solution there too (its estimate, if
+        # any, solves the coarse sweep after the run, as a sweep's does).
+        start = coarse_first(at_sweep_value(scene, values[0]), comm, dim)
+        if start is not None:
+            initial = start["state"]
+            log.info("%s = %g starts from the coarse mesh's solution there (%.3g s)",
+                     sw.parameter, values[0], start["time_s"])
     try:
         if not sw.parameter:
             timed(solvers[0], on_value, initial=initial)

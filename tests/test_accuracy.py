@@ -168,6 +168,26 @@ def test_3d_estimate_is_solved_first_and_starts_the_fine_solve(shared_tmp):
     assert off["max_deflection"] == pytest.approx(summary["max_deflection"], rel=1e-12)
 
 
+def test_3d_sweep_starts_from_the_coarse_solution(shared_tmp, caplog):
+    """A 3D continuation sweep's first value starts from the coarse mesh's solution there (a
+    fine load ramp from rest costs more: docs/error_estimate.md), and the sweep's values are
+    those of the same sweep solved from rest."""
+    import logging
+
+    scene = demo("membrane_3d.toml", **{
+        "mesh.plane_cells": 6, "mesh.membrane_cells": 1, "solver.error_estimate": "off",
+        "sweep.parameter": "load.external_pressure", "sweep.values": [5e3, 1e4]})
+    with caplog.at_level(logging.INFO, logger="fsi"):
+        summary = run(scene, shared_tmp, write_fields=False)
+    said = [r.getMessage() for r in caplog.records if "starts from the coarse" in r.getMessage()]
+    assert len(said) == 1 and said[0].startswith("load.external_pressure = 5000")
+    rest = []
+    alone = build(scene)
+    solve_scene(alone, lambda v, r, k: rest.append(observables_of(alone)["max_deflection"]),
+                [5e3, 1e4])
+    assert [r["max_deflection"] for r in summary["sweep"]] == pytest.approx(rest, rel=1e-8)
+
+
 def test_odd_cell_counts_coarsen_to_half_rounded_down():
     """Three layers through t coarsen to one (cells three times as thick: an estimate that
     over-states that share, docs/error_estimate.md); a count of one is kept (and named), and
