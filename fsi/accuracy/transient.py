@@ -18,6 +18,7 @@ mesh's part is made.
 
 from __future__ import annotations
 
+import logging
 import time
 from pathlib import Path
 
@@ -25,6 +26,8 @@ from fsi.accuracy.estimate import (ZERO, estimated_keys, left_out, mesh_settings
                                    natural_sizes, runnable_coarser, unhalved)
 from fsi.devices import device_for
 from fsi.scene import Scene, apply_overrides
+
+log = logging.getLogger(__name__)
 
 # What the reruns need not do: write fields or checkpoints, or estimate again.
 QUIET = {"time.output_every": 0, "time.checkpoint_every": 0, "solver.error_estimate": "off"}
@@ -121,6 +124,10 @@ def estimate(scene: Scene, summary: dict, out_dir: Path, rerun) -> dict:
 def _part(scene: Scene, folder: Path, rerun, fine: dict, order: float, sizes: dict,
           about: dict) -> dict:
     t0 = time.perf_counter()
+    what = (f"time.step = {about['step_s']:g} s" if "step_s" in about else
+            ", ".join(f"{k} = {v}" for k, v in about["coarse_mesh"].items()))
+    log.info("the error estimate's run in %s (%s); its lines follow",
+             folder.relative_to(folder.parents[1]), what)
     try:
         other = rerun(scene, folder)
     except RuntimeError as err:
