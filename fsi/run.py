@@ -118,7 +118,7 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         values = [rows[-1]["value"]] + values  # start again from the last converged value
     rebuild = bool(sw.parameter) and sw.parameter not in CONTINUABLE
     if rebuild and rows:
-        values = values[1:]  # a rebuilt value is solved from rest: no restart point needed
+        values = values[1:]  # a rebuilt value is solved anew: no restart point needed
     solvers = [build(at_sweep_value(scene, values[0]) if rebuild and values else scene, comm)]
     reduced = reduced_model(scene)
     said = {"leakage": False, "floorless": False}  # warnings given once a run
@@ -242,13 +242,27 @@ def _run_level(scene: Scene, out_dir: Path, comm: MPI.Comm, write_fields: bool, 
         if not sw.parameter:
             timed(solvers[0], on_value, initial=initial)
         elif rebuild:
+            made = []  # each value's coarse solve where it starts the value's own (3D)
             for k, value in enumerate(values):
+                at = at_sweep_value(scene, value)
                 if k > 0:
                     totals["assembly"] += solvers[-1].problem.assembly_time
                     solvers[-1].problem.destroy()
-                    solvers.append(build(at_sweep_value(scene, value), comm))
+                    solvers.append(build(at, comm))
                     totals["build"] += solvers[-1].build_time
-                timed(solvers[-1], lambda _v, r, its, value=value: on_value(value, r, its))
+                # A new mesh per value, each solved as a single solve is: from the reduced
+                # model's state, or in 3D from the coarse mesh's solution.
+                start = first_guess(at, None)
+                if start is None and previous is None:
+                    made.append(coarse_first(at, comm, dim))
+                    start = made[-1]["state"] if made[-1] is not None else None
+                timed(solvers[-1], lambda _v, r, its, value=value: on_value(value, r, its),
+                      initial=start)
+            if made and len(made) == len(rows) and all(m is not None for m in made):
+                # every value's coarse solve made: the estimate's coarse sweep, as a single
+                # solve's (a resumed sweep's estimate solves its own, for every row)
+                first = {"rows": [r for m in made for r in m["rows"]],
+                         "dofs": made[-1]["dofs"], "time_s": sum(m["time_s"] for m in made)}
         elif values:
             timed(solvers[0], on_value, values, report_first=not rows, initial=initial,
                   predictor=sweep_predictor(scene) if reduced is not None else None)

@@ -188,6 +188,29 @@ def test_3d_sweep_starts_from_the_coarse_solution(shared_tmp, caplog):
     assert [r["max_deflection"] for r in summary["sweep"]] == pytest.approx(rest, rel=1e-8)
 
 
+def test_3d_geometry_sweep_starts_each_value_from_its_coarse_solution(shared_tmp):
+    """A 3D sweep with a new mesh per value solves each value as a single 3D solve: its coarse
+    mesh first, the fine from that; the coarse solves are the estimate's (made first), whose
+    errors are those of the two meshes' own solves, and the values those from rest."""
+    from fsi.accuracy.estimate import coarser
+    from fsi.devices import device_for
+
+    scene = demo("membrane_3d.toml", **{
+        "mesh.plane_cells": 6, "mesh.membrane_cells": 1, "solver.error_estimate": "on",
+        "sweep.parameter": "geometry.W", "sweep.values": [1e-3, 2e-3]})
+    summary = run(scene, shared_tmp, write_fields=False)
+    est = summary["error_estimate"]
+    assert est["status"] == "done" and "made first" in est["coarse_from"]
+    order = est["order"]
+    for row, W in zip(summary["sweep"], (1e-3, 2e-3)):
+        alone = scenes.at_sweep_value(scene, W)
+        q = observables_of(solved(alone))["max_deflection"]
+        assert row["max_deflection"] == pytest.approx(q, rel=1e-8)
+        q_2h = observables_of(solved(coarser(alone, device_for(alone))[0]))["max_deflection"]
+        assert row["error_max_deflection"] == pytest.approx(
+            abs(q - q_2h) / (2.0 ** order - 1) / q, rel=1e-6)
+
+
 def test_odd_cell_counts_coarsen_to_half_rounded_down():
     """Three layers through t coarsen to one (cells three times as thick: an estimate that
     over-states that share, docs/error_estimate.md); a count of one is kept (and named), and

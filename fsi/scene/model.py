@@ -201,7 +201,7 @@ def sweep_value(key: str, value: float):
 
 def at_sweep_value(scene: Scene, value: float) -> Scene:
     """The scene at one value of its sweep key, as a single solve (how a sweep of a key that
-    is not continuable runs: a new mesh and a solve from rest per value)."""
+    is not continuable runs: a new mesh and a single solve per value)."""
     key = scene.sweep.parameter
     return apply_overrides(scene, {key: sweep_value(key, value), "sweep.parameter": "",
                                    "sweep.values": [], "sweep.method": "natural"})
