@@ -9,9 +9,9 @@ parts, each Richardson's from one more run of the scene:
 A quantity's estimate is the sum of the two. Estimated: the summary's last values, for a
 periodic state each periodic quantity's mean, amplitude and frequency (a mean relative to the
 larger of itself and the amplitude: a lift's mean is near zero), and after a step the response
-times t63 and t90. The reruns cost about as much
-as the run (1.3 times it on CSM3: twice the step takes more Newton iterations a step, and a
-coarser mesh's fixed costs are the same), more than 'auto' spends, so only 'on' makes them.
+times t63 and t90. The reruns cost about as much as the run (1.3 times it on CSM3: twice the
+step takes more Newton iterations a step, and a coarser mesh's fixed costs are the same), more
+than 'auto' spends, so only 'on' makes them.
 With time.adaptive the step follows time.tolerance and has no "twice the step": only the
 mesh's part is made.
 """
