@@ -152,6 +152,8 @@ def test_response_of_a_first_order_step():
 
 
 def test_response_is_timed_from_one_step_of_the_loads():
+    """A response is timed from the loads' one step (at its T0); a ramp or a sine has no
+    single switch to time it from."""
     valve = ROOT / "demos" / "valve_step.toml"
     assert switch_time(load_scene(valve)) == 0.0
     assert switch_time(load_scene(valve, ['time.external_pressure="step 0.01"'])) == 0.01
