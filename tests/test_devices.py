@@ -194,14 +194,15 @@ def test_power_graded_edges_coarser_than_the_wall_is_thin_are_named(caplog):
 
 
 def turek_cells(**mesh):
-    """Centroids (m) and diameters (m) of the turek-hron fluid mesh's triangles, every rank's."""
+    """Centroids (m) and diameters (m) of the turek-hron fluid mesh's triangles, every rank's
+    own (not its ghosts: how many a rank has depends on the partition)."""
     scene = scenes.apply_overrides(scenes.load(ROOT / "demos" / "turek_fsi1.toml"), {
         "mesh.membrane_cells": 2, "mesh.fluid_cells": 5, **mesh})
     device = device_for(scene)
     scales = device.scales(scene, device.physics(scene))
     msh = device.build(scene, scales, MPI.COMM_WORLD).mesh.mesh
     x = msh.geometry.x[:, :2] * scales.length
-    cells = msh.geometry.dofmap[:, :3]
+    cells = msh.geometry.dofmap[:msh.topology.index_map(2).size_local, :3]
     corners = x[cells]
     sides = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2)
     return (np.concatenate(MPI.COMM_WORLD.allgather(corners.mean(axis=1))),
