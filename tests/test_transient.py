@@ -151,6 +151,21 @@ def test_response_of_a_first_order_step():
     assert response(t, np.ones_like(t), 0.0) is None
 
 
+@pytest.mark.parametrize("zeta", [0.2, 0.05])
+def test_response_of_an_underdamped_step_keeps_its_overshoot(zeta):
+    """A second-order step response overshoots its end by exp(-pi zeta / sqrt(1 - zeta^2))
+    (53 % and 85 % here): still a step response (not a pulse), timed on its first rise, and
+    settled once its ringing has died down."""
+    w = 2 * np.pi * 100.0
+    wd = w * np.sqrt(1 - zeta**2)
+    t = np.arange(0.0, 12.0 / (zeta * w), 1e-5)
+    y = 1 - np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))
+    r = response(t, y, 0.0)
+    assert r["overshoot"] == pytest.approx(np.exp(-np.pi * zeta / np.sqrt(1 - zeta**2)),
+                                           rel=1e-3)
+    assert 0.0 < r["t63_s"] < np.pi / wd and r["settled"]
+
+
 def test_response_is_timed_from_one_step_of_the_loads():
     """A response is timed from the loads' one step (at its T0); a ramp or a sine has no
     single switch to time it from."""
